@@ -1,0 +1,29 @@
+# The library: one folder per module, dependencies point forward only
+# (common -> delaunay -> interp -> encoder/decoder -> io -> cli).
+add_library(voroterra
+  common/status.c
+  common/alloc.c
+  delaunay/predicates.c
+  delaunay/spatial_sort.c
+  delaunay/delaunay.c
+  delaunay/voronoi.c
+)
+add_library(voroterra::voroterra ALIAS voroterra)
+target_include_directories(voroterra
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(voroterra PRIVATE ${VT_WARNINGS})
+target_compile_definitions(voroterra PRIVATE VT_BUILDING_LIBRARY
+  VT_VERSION_STRING_="${PROJECT_VERSION}")
+if(BUILD_SHARED_LIBS)
+  target_compile_definitions(voroterra PUBLIC VT_SHARED)
+endif()
+find_library(VT_LIBM m)
+if(VT_LIBM)
+  target_link_libraries(voroterra PUBLIC ${VT_LIBM})
+endif()
+
+add_executable(voroterra_cli cli/main.c cli/cmd_triangulate.c)
+set_target_properties(voroterra_cli PROPERTIES OUTPUT_NAME voroterra)
+target_link_libraries(voroterra_cli PRIVATE voroterra)
+target_compile_options(voroterra_cli PRIVATE ${VT_WARNINGS})

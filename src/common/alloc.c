@@ -1,0 +1,78 @@
+/* alloc.c - allocator plumbing.  The library never calls malloc directly so that
+ * callers (and the tests that fail the Nth allocation) control every byte. */
+#include "common/alloc.h"
+
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+static void *default_alloc(void *opaque, size_t size)
+{
+    (void)opaque;
+    return malloc(size);
+}
+
+static void default_free(void *opaque, void *ptr)
+{
+    (void)opaque;
+    free(ptr);
+}
+
+void vt__allocator_init(struct vt_allocator *dst, const struct vt_allocator *src)
+{
+    if (src && src->alloc && src->free) {
+        *dst = *src;
+    } else {
+        dst->alloc = default_alloc;
+        dst->free = default_free;
+        dst->opaque = NULL;
+    }
+}
+
+void *vt__alloc(const struct vt_allocator *al, size_t size)
+{
+    return al->alloc(al->opaque, size ? size : 1);
+}
+
+void vt__free(const struct vt_allocator *al, void *ptr)
+{
+    if (ptr)
+        al->free(al->opaque, ptr);
+}
+
+int vt__mul_ok(size_t n, size_t elem, size_t *out)
+{
+    if (elem && n > SIZE_MAX / elem) {
+        *out = SIZE_MAX;
+        return 0;
+    }
+    *out = n * elem;
+    return 1;
+}
+
+int vt__grow(const struct vt_allocator *al, void **ptr, size_t *cap, size_t need, size_t elem)
+{
+    size_t ncap, bytes, old_bytes;
+    void *p;
+
+    if (need <= *cap)
+        return VT_OK;
+    ncap = *cap + *cap / 2;
+    if (ncap < need)
+        ncap = need;
+    if (ncap < 16)
+        ncap = 16;
+    if (!vt__mul_ok(ncap, elem, &bytes))
+        return VT_E_NOMEM;
+    p = vt__alloc(al, bytes);
+    if (!p)
+        return VT_E_NOMEM;
+    if (*ptr) {
+        vt__mul_ok(*cap, elem, &old_bytes);
+        memcpy(p, *ptr, old_bytes);
+        vt__free(al, *ptr);
+    }
+    *ptr = p;
+    *cap = ncap;
+    return VT_OK;
+}

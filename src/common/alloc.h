@@ -1,0 +1,20 @@
+/* alloc.h - allocation through the caller's vt_allocator (internal). */
+#ifndef VT_COMMON_ALLOC_H
+#define VT_COMMON_ALLOC_H
+
+#include <stddef.h>
+#include "voroterra/status.h"
+
+/* Resolve a possibly NULL user allocator into a usable one (malloc/free). */
+void vt__allocator_init(struct vt_allocator *dst, const struct vt_allocator *src);
+void *vt__alloc(const struct vt_allocator *al, size_t size);
+void vt__free(const struct vt_allocator *al, void *ptr);
+/* Grow an array to hold at least `need` elements of `elem` bytes.  *cap is updated;
+ * the contents are preserved.  Returns VT_OK or VT_E_NOMEM (the old block stays valid).
+ * Growth is by 1.5x so repeated single insertions stay amortised O(1) without the
+ * 2x slack of doubling (the Delaunay memory target is per site). */
+int vt__grow(const struct vt_allocator *al, void **ptr, size_t *cap, size_t need, size_t elem);
+/* n * elem without overflow; returns 0 (and sets *out to SIZE_MAX) on overflow. */
+int vt__mul_ok(size_t n, size_t elem, size_t *out);
+
+#endif

@@ -1,0 +1,1073 @@
+/*
+ * delaunay.c - dynamic Delaunay triangulation by Bowyer-Watson cavity insertion
+ * (Bowyer 1981, Watson 1981) on an exact, symbolically perturbed lattice.
+ *
+ * Insertion of p:
+ *   1. locate p by a remembering visibility walk from a hint triangle (acyclic in a
+ *      Delaunay - more generally a regular - triangulation: Edelsbrunner 1990);
+ *   2. grow the cavity, the triangles in conflict with p (perturbed circumcircle
+ *      strictly containing p; for an infinite triangle: p strictly outside its hull
+ *      edge, or on the open hull segment), depth first, visiting each triangle's
+ *      edges counter-clockwise from the edge it was entered by.  The cavity is a
+ *      topological disk without interior vertices, so this emits its boundary edges
+ *      in CCW order, each one starting where the previous one ends;
+ *   3. connect p to every boundary edge, reusing the cavity's slots (a cavity of k
+ *      triangles has k + 2 boundary edges: two more slots).
+ * The perturbation makes the triangulation the unique regular triangulation of the
+ * perturbed lift, hence independent of insertion order.
+ */
+#include "delaunay/dt_internal.h"
+#include "delaunay/spatial_sort.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+struct vt__frame {
+    int32_t t;
+    uint8_t base, k, nk;
+};
+
+static void set_err(vt_delaunay *dt, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(dt->errmsg, sizeof dt->errmsg, fmt, ap);
+    va_end(ap);
+}
+
+
+/* ---- creation ----------------------------------------------------------------- */
+
+int vt_delaunay_create(size_t expected_sites, const struct vt_allocator *alloc, vt_delaunay **out)
+{
+    struct vt_allocator al;
+    vt_delaunay *dt;
+
+    if (!out)
+        return VT_E_INVALID;
+    *out = NULL;
+    vt__allocator_init(&al, alloc);
+    dt = vt__alloc(&al, sizeof *dt);
+    if (!dt)
+        return VT_E_NOMEM;
+    memset(dt, 0, sizeof *dt);
+    dt->al = al;
+    dt->last_tri = -1;
+    dt->hull_tri = -1;
+    if (expected_sites) {
+        int r = vt__grow(&al, (void **)&dt->pts, &dt->cap_pts, expected_sites, sizeof *dt->pts);
+        if (r == VT_OK)
+            r = vt__grow(&al, (void **)&dt->vedge, &dt->cap_vedge, expected_sites,
+                         sizeof *dt->vedge);
+        if (r != VT_OK) {
+            vt_delaunay_destroy(dt);
+            return r;
+        }
+    }
+    *out = dt;
+    return VT_OK;
+}
+
+void vt_delaunay_destroy(vt_delaunay *dt)
+{
+    const struct vt_allocator *al;
+    if (!dt)
+        return;
+    al = &dt->al;
+    vt__free(al, dt->pts);
+    vt__free(al, dt->vedge);
+    vt__free(al, dt->tv);
+    vt__free(al, dt->tw);
+    vt__free(al, dt->mark);
+    vt__free(al, dt->pending);
+    vt__free(al, dt->phash);
+    vt__free(al, dt->bnd);
+    vt__free(al, dt->cav);
+    vt__free(al, dt->stack);
+    {
+        struct vt_allocator a = *al;
+        vt__free(&a, dt);
+    }
+}
+
+/* Make room for `extra` more triangle slots.  Insertions never free slots (a cavity
+ * of k triangles is replaced by k + 2 in the same slots plus two new ones), so there
+ * is no free list. */
+static int reserve_tris(vt_delaunay *dt, size_t extra)
+{
+    size_t need = dt->ntri + extra;
+    int r;
+    if (need <= dt->cap_mark)
+        return VT_OK;
+    if (need > (size_t)INT32_MAX / 3)
+        return VT_E_NOMEM;
+    r = vt__grow(&dt->al, (void **)&dt->tv, &dt->cap_tv, 3 * need, sizeof *dt->tv);
+    if (r == VT_OK)
+        r = vt__grow(&dt->al, (void **)&dt->tw, &dt->cap_tw, 3 * need, sizeof *dt->tw);
+    if (r == VT_OK)
+        r = vt__grow(&dt->al, (void **)&dt->mark, &dt->cap_mark, need, sizeof *dt->mark);
+    if (r != VT_OK)
+        return r;
+    /* Keep the three arrays' capacities in step (vt__grow may round differently). */
+    if (dt->cap_tv / 3 < dt->cap_mark)
+        dt->cap_mark = dt->cap_tv / 3;
+    if (dt->cap_tw / 3 < dt->cap_mark)
+        dt->cap_mark = dt->cap_tw / 3;
+    return VT_OK;
+}
+
+static int32_t new_tri(vt_delaunay *dt)
+{
+    dt->mark[dt->ntri] = 0;
+    return (int32_t)dt->ntri++;
+}
+
+static int reserve_pts(vt_delaunay *dt, size_t n)
+{
+    int r = vt__grow(&dt->al, (void **)&dt->pts, &dt->cap_pts, n, sizeof *dt->pts);
+    if (r == VT_OK)
+        r = vt__grow(&dt->al, (void **)&dt->vedge, &dt->cap_vedge, n, sizeof *dt->vedge);
+    return r;
+}
+
+static inline struct vt__pt P(const vt_delaunay *dt, uint32_t v)
+{
+    return dt->pts[v];
+}
+
+/* ---- the first triangle --------------------------------------------------------- */
+
+static void set_tri(vt_delaunay *dt, int32_t t, uint32_t a, uint32_t b, uint32_t c)
+{
+    dt->tv[3 * t] = a;
+    dt->tv[3 * t + 1] = b;
+    dt->tv[3 * t + 2] = c;
+}
+
+static void link(vt_delaunay *dt, int32_t e, int32_t f)
+{
+    dt->tw[e] = f;
+    dt->tw[f] = e;
+}
+
+/* Build the mesh of one CCW triangle (a, b, c) and its three infinite neighbours.
+ * Capacity for 4 slots must be reserved. */
+static void make_first(vt_delaunay *dt, uint32_t a, uint32_t b, uint32_t c)
+{
+    int32_t t0 = new_tri(dt), tab = new_tri(dt), tbc = new_tri(dt), tca = new_tri(dt);
+    set_tri(dt, t0, a, b, c);
+    set_tri(dt, tab, b, a, VT__INF);
+    set_tri(dt, tbc, c, b, VT__INF);
+    set_tri(dt, tca, a, c, VT__INF);
+    link(dt, 3 * t0 + 0, 3 * tab + 0);
+    link(dt, 3 * t0 + 1, 3 * tbc + 0);
+    link(dt, 3 * t0 + 2, 3 * tca + 0);
+    /* a->INF (tab, he 1) with INF->a (tca, he 2), and so on around. */
+    link(dt, 3 * tab + 1, 3 * tca + 2);
+    link(dt, 3 * tbc + 1, 3 * tab + 2);
+    link(dt, 3 * tca + 1, 3 * tbc + 2);
+    dt->vedge[a] = 3 * t0 + 0;
+    dt->vedge[b] = 3 * t0 + 1;
+    dt->vedge[c] = 3 * t0 + 2;
+    dt->nfinite = 1;
+    dt->last_tri = t0;
+    dt->hull_tri = tab;
+    dt->is2d = 1;
+}
+
+/* ---- point location ------------------------------------------------------------- */
+
+int32_t vt__start_tri(const vt_delaunay *dt, uint32_t v)
+{
+    int32_t e0, e;
+    if (!dt->is2d)
+        return -1;
+    if (v == VT_NO_SITE || v >= dt->npts || dt->vedge[v] < 0)
+        return dt->last_tri;
+    e0 = e = dt->vedge[v];
+    do {
+        if (!vt__tri_is_inf(dt, vt__tri_of(e)))
+            return vt__tri_of(e);
+        e = vt__he_rot_ccw(dt, e);
+    } while (e != e0);
+    return dt->last_tri; /* unreachable in a valid 2-D mesh */
+}
+
+/* Visibility walk for a lattice point.  Returns a finite triangle containing p
+ * (closed) - with *dup set to a vertex equal to p, if any - or an infinite triangle
+ * in conflict with p; -1 if the walk exceeds its safety bound (a broken mesh). */
+static int32_t locate_i(const vt_delaunay *dt, struct vt__pt p, int32_t t, uint32_t *dup)
+{
+    int32_t came = -1;
+    size_t steps = 0, limit = 4 * dt->ntri + 64;
+    uint32_t rnd = 0x9E3779B9u;
+
+    for (;;) {
+        const uint32_t *v = dt->tv + 3 * (size_t)t;
+        int32_t next = -1;
+        int k, j0;
+        rnd = rnd * 1664525u + 1013904223u;
+        j0 = (int)(rnd >> 30) % 3; /* stochastic edge order (Devillers et al. 2002) */
+        for (k = 0; k < 3; k++) {
+            int j = (j0 + k) % 3;
+            int32_t e = 3 * t + j;
+            if (e == came)
+                continue;
+            if (vt__orient2d_i(P(dt, v[j]), P(dt, v[(j + 1) % 3]), p) < 0) {
+                next = dt->tw[e];
+                break;
+            }
+        }
+        if (next < 0) {
+            int j;
+            for (j = 0; j < 3; j++)
+                if (vt__pt_eq(P(dt, v[j]), p))
+                    *dup = v[j];
+            return t;
+        }
+        t = vt__tri_of(next);
+        came = next;
+        if (vt__tri_is_inf(dt, t))
+            return t;
+        if (++steps > limit)
+            return -1;
+    }
+}
+
+int32_t vt__locate_q(const vt_delaunay *dt, double qx, double qy, int32_t t)
+{
+    int32_t came = -1;
+    size_t steps = 0, limit = 4 * dt->ntri + 64;
+    uint32_t rnd = 0x9E3779B9u;
+
+    if (!dt->is2d)
+        return -1;
+    if (t < 0 || vt__tri_is_inf(dt, t))
+        t = dt->last_tri;
+    for (;;) {
+        const uint32_t *v = dt->tv + 3 * (size_t)t;
+        int32_t next = -1;
+        int k, j0;
+        rnd = rnd * 1664525u + 1013904223u;
+        j0 = (int)(rnd >> 30) % 3;
+        for (k = 0; k < 3; k++) {
+            int j = (j0 + k) % 3;
+            int32_t e = 3 * t + j;
+            if (e == came)
+                continue;
+            if (vt__orient2d_q(P(dt, v[j]), P(dt, v[(j + 1) % 3]), qx, qy) < 0) {
+                next = dt->tw[e];
+                break;
+            }
+        }
+        if (next < 0)
+            return t;
+        t = vt__tri_of(next);
+        came = next;
+        if (vt__tri_is_inf(dt, t))
+            return t;
+        if (++steps > limit)
+            return -1;
+    }
+}
+
+/* ---- conflict test ---------------------------------------------------------------- */
+
+/* p strictly between a and b, all three collinear. */
+static int strictly_between(struct vt__pt a, struct vt__pt b, struct vt__pt p)
+{
+    int64_t dx = (int64_t)b.x - a.x, dy = (int64_t)b.y - a.y;
+    int64_t t1 = ((int64_t)p.x - a.x) * dx + ((int64_t)p.y - a.y) * dy;
+    int64_t t2 = ((int64_t)b.x - p.x) * dx + ((int64_t)b.y - p.y) * dy;
+    return t1 > 0 && t2 > 0;
+}
+
+static int in_conflict(const vt_delaunay *dt, int32_t t, struct vt__pt p)
+{
+    const uint32_t *v = dt->tv + 3 * (size_t)t;
+    int k, o;
+    if (v[0] != VT__INF && v[1] != VT__INF && v[2] != VT__INF)
+        return vt__incircle_sos(P(dt, v[0]), P(dt, v[1]), P(dt, v[2]), p) > 0;
+    k = v[0] == VT__INF ? 0 : v[1] == VT__INF ? 1 : 2;
+    {
+        struct vt__pt u = P(dt, v[(k + 1) % 3]), w = P(dt, v[(k + 2) % 3]);
+        o = vt__orient2d_i(u, w, p);
+        if (o != 0)
+            return o > 0;
+        return strictly_between(u, w, p);
+    }
+}
+
+/* ---- insertion ------------------------------------------------------------------- */
+
+static int grow_scratch(vt_delaunay *dt, size_t ncav, size_t nbnd)
+{
+    int r = vt__grow(&dt->al, (void **)&dt->cav, &dt->cap_cav, ncav, sizeof *dt->cav);
+    if (r == VT_OK)
+        r = vt__grow(&dt->al, (void **)&dt->stack, &dt->cap_stack, ncav, sizeof *dt->stack);
+    if (r == VT_OK)
+        r = vt__grow(&dt->al, (void **)&dt->bnd, &dt->cap_bnd, nbnd, sizeof *dt->bnd);
+    return r;
+}
+
+/* Insert site `id` (position already in pts) into the 2-D mesh. */
+static int insert_site(vt_delaunay *dt, uint32_t id, int32_t start, uint32_t *dup)
+{
+    struct vt__pt p = dt->pts[id];
+    uint32_t d = VT__INF;
+    size_t ncav = 0, nb = 0, sp = 0, i;
+    int32_t t;
+    int r;
+
+    if ((r = reserve_tris(dt, 2)) != VT_OK)
+        return r;
+    if (dt->cap_cav < 64 && (r = grow_scratch(dt, 64, 64)) != VT_OK)
+        return r;
+    if (start < 0 || vt__tri_is_inf(dt, start))
+        start = dt->last_tri;
+    t = locate_i(dt, p, start, &d);
+    if (t < 0) {
+        set_err(dt, "point location did not terminate (broken mesh)");
+        return VT_E_CHECK;
+    }
+    if (d != VT__INF) {
+        *dup = d;
+        return VT_E_DUPLICATE;
+    }
+
+    /* Depth-first cavity search.  A triangle found not in conflict is marked 2 and
+     * always contributes the boundary edge it was reached by, so the triangles to
+     * unmark afterwards are exactly those holding the boundary twins. */
+    dt->mark[t] = 1;
+    dt->cav[ncav++] = (uint32_t)t;
+    dt->stack[sp].t = t, dt->stack[sp].base = 2, dt->stack[sp].k = 0, dt->stack[sp].nk = 3;
+    sp++;
+    while (sp) {
+        struct vt__frame *f = &dt->stack[sp - 1];
+        int32_t e, te, u;
+        if (f->k == f->nk) {
+            sp--;
+            continue;
+        }
+        e = 3 * f->t + (f->base + 1 + f->k) % 3;
+        f->k++;
+        te = dt->tw[e];
+        u = vt__tri_of(te);
+        if (ncav + 3 > dt->cap_cav || nb + 1 > dt->cap_bnd) {
+            if ((r = grow_scratch(dt, 2 * dt->cap_cav, 2 * dt->cap_bnd)) != VT_OK)
+                goto fail;
+        }
+        if (dt->mark[u] == 0) {
+            if (in_conflict(dt, u, p)) {
+                dt->mark[u] = 1;
+                dt->cav[ncav++] = (uint32_t)u;
+                dt->stack[sp].t = u, dt->stack[sp].base = (uint8_t)(te % 3);
+                dt->stack[sp].k = 0, dt->stack[sp].nk = 2;
+                sp++;
+                continue;
+            }
+            dt->mark[u] = 2;
+        } else if (dt->mark[u] == 1) {
+            continue; /* cannot happen: the cavity's dual graph is a tree */
+        }
+        dt->bnd[nb].org = dt->tv[e];
+        dt->bnd[nb].dst = dt->tv[vt__he_next(e)];
+        dt->bnd[nb].out = te;
+        nb++;
+    }
+
+    /* Unmark the tested neighbours (each boundary twin lies in one of them). */
+    for (i = 0; i < nb; i++)
+        dt->mark[vt__tri_of(dt->bnd[i].out)] = 0;
+
+    if (nb != ncav + 2) {
+        set_err(dt, "cavity of %zu triangles has %zu boundary edges", ncav, nb);
+        for (i = 0; i < ncav; i++)
+            dt->mark[dt->cav[i]] = 0;
+        return VT_E_CHECK;
+    }
+
+    /* Retriangulate: slot i gets the triangle (org_i, dst_i, p). */
+    for (i = 0; i < ncav; i++)
+        if (!vt__tri_is_inf(dt, (int32_t)dt->cav[i]))
+            dt->nfinite--;
+    dt->cav[ncav] = (uint32_t)new_tri(dt);
+    dt->cav[ncav + 1] = (uint32_t)new_tri(dt);
+    for (i = 0; i < nb; i++) {
+        int32_t s = (int32_t)dt->cav[i];
+        const struct vt__boundary *b = &dt->bnd[i];
+        set_tri(dt, s, b->org, b->dst, id);
+        dt->mark[s] = 0;
+        link(dt, 3 * s, b->out);
+        if (b->org != VT__INF && b->dst != VT__INF) {
+            dt->nfinite++;
+            dt->last_tri = s;
+        } else {
+            dt->hull_tri = s;
+        }
+        if (b->org != VT__INF)
+            dt->vedge[b->org] = 3 * s;
+    }
+    for (i = 0; i < nb; i++) {
+        int32_t s = (int32_t)dt->cav[i], s2 = (int32_t)dt->cav[(i + 1) % nb];
+        link(dt, 3 * s + 1, 3 * s2 + 2);
+    }
+    dt->vedge[id] = 3 * (int32_t)dt->cav[0] + 2;
+    return VT_OK;
+
+fail:
+    for (i = 0; i < ncav; i++)
+        dt->mark[dt->cav[i]] = 0;
+    for (i = 0; i < nb; i++)
+        dt->mark[vt__tri_of(dt->bnd[i].out)] = 0;
+    return r;
+}
+
+/* ---- pending sites (fewer than three non-collinear) -------------------------------- */
+
+/* Until the first non-collinear triple arrives, sites wait in `pending`; duplicates
+ * among them are found with an open-addressing hash of positions (the triangulation
+ * cannot answer yet).  The table holds ids; VT__INF marks an empty slot. */
+static size_t pos_hash(struct vt__pt p)
+{
+    uint64_t h = ((uint64_t)(uint32_t)p.x << 32 | (uint32_t)p.y) * 0x9E3779B97F4A7C15ull;
+    return (size_t)(h ^ (h >> 29));
+}
+
+static uint32_t pending_find(const vt_delaunay *dt, struct vt__pt p)
+{
+    size_t mask, i;
+    if (!dt->cap_phash)
+        return VT__INF;
+    mask = dt->cap_phash - 1;
+    for (i = pos_hash(p) & mask; dt->phash[i] != VT__INF; i = (i + 1) & mask)
+        if (vt__pt_eq(dt->pts[dt->phash[i]], p))
+            return dt->phash[i];
+    return VT__INF;
+}
+
+static void phash_put(vt_delaunay *dt, uint32_t id)
+{
+    size_t mask = dt->cap_phash - 1, i;
+    for (i = pos_hash(dt->pts[id]) & mask; dt->phash[i] != VT__INF; i = (i + 1) & mask)
+        ;
+    dt->phash[i] = id;
+}
+
+/* (Re)build the hash for the current pending list with room for `want` entries. */
+static int phash_rebuild(vt_delaunay *dt, size_t want)
+{
+    size_t cap = 16, i;
+    uint32_t *h;
+    while (cap < 2 * want)
+        cap *= 2;
+    if (cap > SIZE_MAX / sizeof *h)
+        return VT_E_NOMEM;
+    h = vt__alloc(&dt->al, cap * sizeof *h);
+    if (!h)
+        return VT_E_NOMEM;
+    vt__free(&dt->al, dt->phash);
+    dt->phash = h;
+    dt->cap_phash = cap;
+    for (i = 0; i < cap; i++)
+        h[i] = VT__INF;
+    for (i = 0; i < dt->npending; i++)
+        phash_put(dt, dt->pending[i]);
+    return VT_OK;
+}
+
+struct keyed_id {
+    int32_t x, y;
+    uint32_t id;
+};
+
+static int cmp_keyed(const void *a, const void *b)
+{
+    const struct keyed_id *p = a, *q = b;
+    if (p->x != q->x)
+        return p->x < q->x ? -1 : 1;
+    if (p->y != q->y)
+        return p->y < q->y ? -1 : 1;
+    return 0;
+}
+
+/* The first non-collinear site `id` arrived: build the first triangle and insert the
+ * remaining pending sites (all collinear) in their order along the line, so that each
+ * walk is short. */
+static int promote(vt_delaunay *dt, uint32_t id)
+{
+    uint32_t a = dt->pending[0], b = dt->pending[1], c = id;
+    size_t rest = dt->npending - 2, i;
+    struct keyed_id *k = NULL;
+    int r;
+
+    if ((r = reserve_tris(dt, 4 + 2 * dt->npending)) != VT_OK)
+        return r;
+    if ((r = grow_scratch(dt, 64, 64)) != VT_OK)
+        return r;
+    if (rest) {
+        k = vt__alloc(&dt->al, rest * sizeof *k);
+        if (!k)
+            return VT_E_NOMEM;
+        for (i = 0; i < rest; i++) {
+            uint32_t v = dt->pending[2 + i];
+            k[i].x = dt->pts[v].x, k[i].y = dt->pts[v].y, k[i].id = v;
+        }
+        qsort(k, rest, sizeof *k, cmp_keyed);
+    }
+    if (vt__orient2d_i(P(dt, a), P(dt, b), P(dt, c)) < 0) {
+        uint32_t t = a;
+        a = b, b = t;
+    }
+    make_first(dt, a, b, c);
+    for (i = 0; i < rest; i++) {
+        uint32_t dup = VT__INF;
+        r = insert_site(dt, k[i].id, -1, &dup);
+        if (r != VT_OK)
+            break; /* only VT_E_NOMEM/VT_E_CHECK: the sites are distinct */
+    }
+    vt__free(&dt->al, k);
+    vt__free(&dt->al, dt->pending);
+    vt__free(&dt->al, dt->phash);
+    dt->pending = NULL, dt->phash = NULL;
+    dt->npending = dt->cap_pending = dt->cap_phash = 0;
+    return r;
+}
+
+static int pending_add(vt_delaunay *dt, uint32_t id, uint32_t *dup)
+{
+    struct vt__pt p = dt->pts[id];
+    uint32_t d = pending_find(dt, p);
+    int r;
+
+    if (d != VT__INF) {
+        *dup = d;
+        return VT_E_DUPLICATE;
+    }
+    if (dt->npending >= 2 &&
+        vt__orient2d_i(P(dt, dt->pending[0]), P(dt, dt->pending[1]), p) != 0)
+        return promote(dt, id);
+    r = vt__grow(&dt->al, (void **)&dt->pending, &dt->cap_pending, dt->npending + 1,
+                 sizeof *dt->pending);
+    if (r != VT_OK)
+        return r;
+    if (2 * (dt->npending + 1) > dt->cap_phash && (r = phash_rebuild(dt, dt->npending + 1)))
+        return r;
+    dt->pending[dt->npending++] = id;
+    phash_put(dt, id);
+    return VT_OK;
+}
+
+/* ---- public insertion --------------------------------------------------------------- */
+
+static int check_coord(vt_delaunay *dt, int32_t x, int32_t y, size_t index, int batch)
+{
+    if (x >= 0 && x <= VT__COORD_MAX && y >= 0 && y <= VT__COORD_MAX)
+        return VT_OK;
+    if (batch)
+        set_err(dt, "point %zu at (%ld, %ld) is outside the lattice [0, %ld]^2", index,
+                (long)x, (long)y, (long)VT__COORD_MAX);
+    else
+        set_err(dt, "point (%ld, %ld) is outside the lattice [0, %ld]^2", (long)x, (long)y,
+                (long)VT__COORD_MAX);
+    return VT_E_RANGE;
+}
+
+/* Insert the site whose position is already stored at `id` (== dt->npts or in a batch
+ * beyond it) by the method the current dimension needs. */
+static int insert_any(vt_delaunay *dt, uint32_t id, int32_t start, uint32_t *dup)
+{
+    if (!dt->is2d)
+        return pending_add(dt, id, dup);
+    return insert_site(dt, id, start, dup);
+}
+
+int vt_delaunay_insert(vt_delaunay *dt, int32_t x, int32_t y, uint32_t hint, uint32_t *id)
+{
+    uint32_t nid, dup = VT__INF;
+    int r;
+
+    if (!dt)
+        return VT_E_INVALID;
+    dt->errmsg[0] = 0;
+    if ((r = check_coord(dt, x, y, 0, 0)) != VT_OK)
+        return r;
+    if (hint != VT_NO_SITE && hint >= dt->npts) {
+        set_err(dt, "hint %lu is not a site", (unsigned long)hint);
+        return VT_E_INVALID;
+    }
+    if (dt->npts >= (size_t)UINT32_MAX - 2)
+        return VT_E_NOMEM;
+    if ((r = reserve_pts(dt, dt->npts + 1)) != VT_OK)
+        return r;
+    nid = (uint32_t)dt->npts;
+    dt->pts[nid].x = x, dt->pts[nid].y = y;
+    dt->vedge[nid] = -1;
+    r = insert_any(dt, nid, vt__start_tri(dt, hint), &dup);
+    if (r == VT_OK) {
+        dt->npts++;
+        if (id)
+            *id = nid;
+    } else if (r == VT_E_DUPLICATE) {
+        set_err(dt, "point (%ld, %ld) is already site %lu", (long)x, (long)y,
+                (unsigned long)dup);
+        if (id)
+            *id = dup;
+    }
+    return r;
+}
+
+/* Remove the merged duplicates of a batch from the id space: ids stay consecutive
+ * and in input order.  map[i] receives the final id of batch point i. */
+static void compact_batch(vt_delaunay *dt, size_t base, size_t n, const uint32_t *dupof,
+                          uint32_t *map)
+{
+    size_t i, j, next = base;
+    for (i = 0; i < n; i++)
+        map[i] = dupof[i] == VT__INF ? (uint32_t)next++ : VT__INF;
+    for (i = 0; i < n; i++) {
+        if (dupof[i] == VT__INF) {
+            dt->pts[map[i]] = dt->pts[base + i];
+            dt->vedge[map[i]] = dt->vedge[base + i];
+        }
+    }
+    for (j = 0; j < 3 * dt->ntri; j++) {
+        uint32_t v = dt->tv[j];
+        if (v != VT__INF && v >= base)
+            dt->tv[j] = map[v - base];
+    }
+    for (j = 0; j < dt->npending; j++)
+        if (dt->pending[j] >= base)
+            dt->pending[j] = map[dt->pending[j] - base];
+    if (dt->npending)
+        phash_rebuild(dt, dt->npending); /* same size as before: cannot need more */
+    for (i = 0; i < n; i++) {
+        if (dupof[i] != VT__INF) {
+            uint32_t d = dupof[i];
+            map[i] = d >= base ? map[d - base] : d;
+        }
+    }
+    dt->npts = next;
+}
+
+int vt_delaunay_insert_batch(vt_delaunay *dt, size_t n, const int32_t *xy, uint32_t *ids,
+                             size_t *nduplicates)
+{
+    size_t base, i, ndup = 0;
+    uint32_t *order = NULL, *dupof = NULL;
+    int r;
+
+    if (nduplicates)
+        *nduplicates = 0;
+    if (!dt || (n && !xy))
+        return VT_E_INVALID;
+    dt->errmsg[0] = 0;
+    if (n == 0)
+        return VT_OK;
+    base = dt->npts;
+    if (n > (size_t)UINT32_MAX - 2 - base)
+        return VT_E_NOMEM;
+    for (i = 0; i < n; i++)
+        if ((r = check_coord(dt, xy[2 * i], xy[2 * i + 1], i, 1)) != VT_OK)
+            return r;
+    if ((r = reserve_pts(dt, base + n)) != VT_OK)
+        return r;
+    for (i = 0; i < n; i++) {
+        dt->pts[base + i].x = xy[2 * i];
+        dt->pts[base + i].y = xy[2 * i + 1];
+        dt->vedge[base + i] = -1;
+    }
+    order = vt__alloc(&dt->al, n * sizeof *order);
+    if (!order)
+        return VT_E_NOMEM;
+    if ((r = vt__spatial_sort(&dt->al, dt->pts + base, n, order)) != VT_OK)
+        goto out;
+    /* Triangles: 2(n+1) - 4 in all for n sites; reserve once. */
+    if ((r = reserve_tris(dt, 2 * n + 8)) != VT_OK)
+        goto out;
+    if ((r = grow_scratch(dt, 64, 64)) != VT_OK)
+        goto out;
+
+    for (i = 0; i < n; i++) {
+        uint32_t li = order[i], dup = VT__INF;
+        r = insert_any(dt, (uint32_t)(base + li), -1, &dup);
+        if (r == VT_E_DUPLICATE) {
+            if (!dupof) {
+                size_t j;
+                dupof = vt__alloc(&dt->al, n * sizeof *dupof);
+                if (!dupof) {
+                    r = VT_E_NOMEM;
+                    goto out;
+                }
+                for (j = 0; j < n; j++)
+                    dupof[j] = VT__INF;
+            }
+            dupof[li] = dup;
+            ndup++;
+            r = VT_OK;
+        } else if (r != VT_OK) {
+            set_err(dt, "batch insertion stopped at point %lu: %s", (unsigned long)li,
+                    vt_strerror(r));
+            goto out;
+        }
+    }
+    if (ndup) {
+        compact_batch(dt, base, n, dupof, order);
+        if (ids)
+            memcpy(ids, order, n * sizeof *ids);
+    } else {
+        dt->npts = base + n;
+        if (ids)
+            for (i = 0; i < n; i++)
+                ids[i] = (uint32_t)(base + i);
+    }
+    if (nduplicates)
+        *nduplicates = ndup;
+out:
+    vt__free(&dt->al, order);
+    vt__free(&dt->al, dupof);
+    return r;
+}
+
+/* ---- queries -------------------------------------------------------------------------- */
+
+size_t vt_delaunay_site_count(const vt_delaunay *dt) { return dt ? dt->npts : 0; }
+size_t vt_delaunay_triangle_count(const vt_delaunay *dt) { return dt ? dt->nfinite : 0; }
+bool vt_delaunay_is_2d(const vt_delaunay *dt) { return dt && dt->is2d; }
+const char *vt_delaunay_errmsg(const vt_delaunay *dt) { return dt ? dt->errmsg : ""; }
+
+int vt_delaunay_site(const vt_delaunay *dt, uint32_t id, int32_t *x, int32_t *y)
+{
+    if (!dt || id >= dt->npts)
+        return VT_E_NOT_FOUND;
+    if (x)
+        *x = dt->pts[id].x;
+    if (y)
+        *y = dt->pts[id].y;
+    return VT_OK;
+}
+
+int vt_delaunay_triangles(const vt_delaunay *dt, uint32_t *tri, size_t cap, size_t *count)
+{
+    size_t t, k = 0;
+    if (!dt || !count)
+        return VT_E_INVALID;
+    *count = dt->nfinite;
+    if (cap < dt->nfinite)
+        return VT_E_DST_TOO_SMALL;
+    for (t = 0; t < dt->ntri; t++) {
+        if (vt__tri_is_inf(dt, (int32_t)t))
+            continue;
+        memcpy(tri + 3 * k, dt->tv + 3 * t, 3 * sizeof *tri);
+        k++;
+    }
+    return VT_OK;
+}
+
+int vt_delaunay_neighbors(const vt_delaunay *dt, uint32_t id, uint32_t *out, size_t cap,
+                          size_t *count)
+{
+    int32_t e0, e;
+    size_t k = 0;
+    if (!dt || !count)
+        return VT_E_INVALID;
+    *count = 0;
+    if (id >= dt->npts)
+        return VT_E_NOT_FOUND;
+    if (!dt->is2d)
+        return VT_E_DEGENERATE;
+    e0 = e = dt->vedge[id];
+    do {
+        uint32_t w = dt->tv[vt__he_next(e)];
+        if (w != VT__INF) {
+            if (k < cap)
+                out[k] = w;
+            k++;
+        }
+        e = vt__he_rot_ccw(dt, e);
+    } while (e != e0);
+    *count = k;
+    return k <= cap ? VT_OK : VT_E_DST_TOO_SMALL;
+}
+
+/* The finite edge u -> w of an infinite triangle (INF at position k). */
+static void inf_edge(const vt_delaunay *dt, int32_t t, uint32_t *u, uint32_t *w, int *kinf)
+{
+    const uint32_t *v = dt->tv + 3 * (size_t)t;
+    int k = v[0] == VT__INF ? 0 : v[1] == VT__INF ? 1 : 2;
+    *u = v[(k + 1) % 3];
+    *w = v[(k + 2) % 3];
+    *kinf = k;
+}
+
+int vt_delaunay_hull(const vt_delaunay *dt, uint32_t *out, size_t cap, size_t *count)
+{
+    int32_t t;
+    size_t k = 0;
+    if (!dt || !count)
+        return VT_E_INVALID;
+    *count = 0;
+    if (!dt->is2d)
+        return VT_E_DEGENERATE;
+    /* Infinite triangle (u, w, INF) holds hull edge w -> u (CCW); the edge INF -> u
+     * leads to the infinite triangle of the next hull edge u -> z. */
+    t = dt->hull_tri;
+    do {
+        uint32_t u, w;
+        int kinf;
+        inf_edge(dt, t, &u, &w, &kinf);
+        if (k < cap)
+            out[k] = u;
+        k++;
+        t = vt__tri_of(dt->tw[3 * t + kinf]);
+    } while (t != dt->hull_tri && k <= dt->npts);
+    *count = k;
+    return k <= cap ? VT_OK : VT_E_DST_TOO_SMALL;
+}
+
+static int check_query(double *x, double *y)
+{
+    if (!isfinite(*x) || !isfinite(*y))
+        return VT_E_NONFINITE;
+    /* Far beyond the lattice the answer is still well defined, but exactness of the
+     * expansion arithmetic is only argued for |q| <= 2^40. */
+    if (fabs(*x) > 0x1p40 || fabs(*y) > 0x1p40)
+        return VT_E_RANGE;
+    *x = vt__query_coord(*x);
+    *y = vt__query_coord(*y);
+    return VT_OK;
+}
+
+int vt_delaunay_locate(const vt_delaunay *dt, double x, double y, uint32_t hint,
+                       uint32_t tri[3], int *where)
+{
+    int32_t t;
+    int r, j, zeros = 0;
+    if (!dt || !tri || !where)
+        return VT_E_INVALID;
+    if ((r = check_query(&x, &y)) != VT_OK)
+        return r;
+    if (!dt->is2d)
+        return VT_E_DEGENERATE;
+    t = vt__locate_q(dt, x, y, vt__start_tri(dt, hint));
+    if (t < 0)
+        return VT_E_CHECK;
+    if (vt__tri_is_inf(dt, t)) {
+        int kinf;
+        inf_edge(dt, t, &tri[1], &tri[0], &kinf);
+        tri[2] = VT_NO_SITE;
+        *where = VT_LOC_OUTSIDE;
+        return VT_OK;
+    }
+    memcpy(tri, dt->tv + 3 * (size_t)t, 3 * sizeof *tri);
+    for (j = 0; j < 3; j++)
+        zeros += vt__orient2d_q(P(dt, tri[j]), P(dt, tri[(j + 1) % 3]), x, y) == 0;
+    *where = zeros == 0 ? VT_LOC_INSIDE : zeros == 1 ? VT_LOC_EDGE : VT_LOC_VERTEX;
+    return VT_OK;
+}
+
+/* Is w preferred over v as the owner of q: strictly closer, or equally close and
+ * lexicographically smaller? */
+static int owner_better(const vt_delaunay *dt, uint32_t w, uint32_t v, double qx, double qy)
+{
+    int c = vt__closer_q(P(dt, w), P(dt, v), qx, qy);
+    return c < 0 || (c == 0 && vt__pt_less(P(dt, w), P(dt, v)));
+}
+
+/*
+ * Greedy descent on the Delaunay graph in the order (distance to q, lattice key).
+ * A site that is not nearest always has a strictly closer Delaunay neighbour, so the
+ * descent reaches the set S of nearest sites.  S lies on an empty circle centred at q
+ * and angularly consecutive members of S are joined by strongly Delaunay edges
+ * (present in every Delaunay triangulation).  Along that cycle the key (x, then y) is
+ * unimodal - x = qx + r cos(theta) falls monotonically towards the leftmost point -
+ * so a member of S that is not the key minimum has a cycle neighbour with a smaller
+ * key, and the descent ends exactly at the canonical owner.
+ */
+uint32_t vt__nearest_from(const vt_delaunay *dt, double qx, double qy, uint32_t v)
+{
+    int moved;
+    do {
+        int32_t e0 = dt->vedge[v], e = e0;
+        moved = 0;
+        do {
+            uint32_t w = dt->tv[vt__he_next(e)];
+            if (w != VT__INF && owner_better(dt, w, v, qx, qy)) {
+                v = w;
+                moved = 1;
+                break;
+            }
+            e = vt__he_rot_ccw(dt, e);
+        } while (e != e0);
+    } while (moved);
+    return v;
+}
+
+int vt_delaunay_nearest(const vt_delaunay *dt, double x, double y, uint32_t hint,
+                        uint32_t *site)
+{
+    int32_t t;
+    int r;
+    uint32_t v;
+    if (!dt || !site)
+        return VT_E_INVALID;
+    if ((r = check_query(&x, &y)) != VT_OK)
+        return r;
+    if (!dt->is2d)
+        return VT_E_DEGENERATE;
+    t = vt__locate_q(dt, x, y, vt__start_tri(dt, hint));
+    if (t < 0)
+        return VT_E_CHECK;
+    v = dt->tv[3 * t];
+    if (v == VT__INF)
+        v = dt->tv[3 * t + 1];
+    *site = vt__nearest_from(dt, x, y, v);
+    return VT_OK;
+}
+
+/* ---- self-check ------------------------------------------------------------------------ */
+
+int vt_delaunay_check(vt_delaunay *dt)
+{
+    size_t t, nfin = 0, ninf = 0, nverts = 0, h = 0, i;
+    if (!dt)
+        return VT_E_INVALID;
+    dt->errmsg[0] = 0;
+    if (!dt->is2d) {
+        if (dt->ntri != 0 || dt->npending != dt->npts) {
+            set_err(dt, "degenerate triangulation holds %zu triangles", dt->ntri);
+            return VT_E_CHECK;
+        }
+        return VT_OK;
+    }
+    for (t = 0; t < dt->ntri; t++) {
+        const uint32_t *v = dt->tv + 3 * t;
+        int j, ninfv = 0;
+        if (dt->mark[t] != 0) {
+            set_err(dt, "triangle %zu has a stale mark", t);
+            return VT_E_CHECK;
+        }
+        for (j = 0; j < 3; j++) {
+            int32_t e = (int32_t)(3 * t + (size_t)j), f = dt->tw[e];
+            if (v[j] == VT__INF) {
+                ninfv++;
+            } else if (v[j] >= dt->npts) {
+                set_err(dt, "triangle %zu references site %lu beyond %zu", t,
+                        (unsigned long)v[j], dt->npts);
+                return VT_E_CHECK;
+            }
+            if (f < 0 || (size_t)f >= 3 * dt->ntri || dt->tw[f] != e) {
+                set_err(dt, "half-edge %ld has a broken twin", (long)e);
+                return VT_E_CHECK;
+            }
+            if (dt->tv[f] != dt->tv[vt__he_next(e)] || dt->tv[vt__he_next(f)] != v[j]) {
+                set_err(dt, "half-edge %ld and its twin disagree on endpoints", (long)e);
+                return VT_E_CHECK;
+            }
+        }
+        if (ninfv > 1) {
+            set_err(dt, "triangle %zu has %d infinite vertices", t, ninfv);
+            return VT_E_CHECK;
+        }
+        if (ninfv == 1) {
+            ninf++;
+            continue;
+        }
+        nfin++;
+        if (vt__orient2d_i(P(dt, v[0]), P(dt, v[1]), P(dt, v[2])) <= 0) {
+            set_err(dt, "triangle %zu (%lu %lu %lu) is not counter-clockwise", t,
+                    (unsigned long)v[0], (unsigned long)v[1], (unsigned long)v[2]);
+            return VT_E_CHECK;
+        }
+        /* Local Delaunay test of each edge against the opposite vertex.  For a hull
+         * edge the "circle" of the infinite triangle is the outer half-plane. */
+        for (j = 0; j < 3; j++) {
+            int32_t f = dt->tw[3 * t + (size_t)j];
+            uint32_t opp = dt->tv[vt__he_prev(f)];
+            if (opp == VT__INF)
+                continue;
+            if (vt__incircle_sos(P(dt, v[0]), P(dt, v[1]), P(dt, v[2]), P(dt, opp)) > 0) {
+                set_err(dt, "edge %lu-%lu of triangle %zu is not locally Delaunay",
+                        (unsigned long)v[j], (unsigned long)v[(j + 1) % 3], t);
+                return VT_E_CHECK;
+            }
+        }
+    }
+    if (nfin != dt->nfinite) {
+        set_err(dt, "finite triangle count %zu, expected %zu", nfin, dt->nfinite);
+        return VT_E_CHECK;
+    }
+    for (i = 0; i < dt->npts; i++) {
+        int32_t e = dt->vedge[i];
+        if (e < 0)
+            continue;
+        nverts++;
+        if ((size_t)e >= 3 * dt->ntri || dt->tv[e] != i) {
+            set_err(dt, "site %zu has a wrong incident half-edge", i);
+            return VT_E_CHECK;
+        }
+    }
+    if (nverts != dt->npts) {
+        set_err(dt, "%zu of %zu sites are in the triangulation", nverts, dt->npts);
+        return VT_E_CHECK;
+    }
+    /* Euler on the sphere (sites + the infinite vertex): V - E + F = 2, E = 3F/2. */
+    if ((nverts + 1) + (nfin + ninf) - 3 * (nfin + ninf) / 2 != 2) {
+        set_err(dt, "Euler's relation fails: V=%zu F=%zu", nverts + 1, nfin + ninf);
+        return VT_E_CHECK;
+    }
+    /* Hull: convex (no right turns), no fold-backs on collinear runs, one loop. */
+    {
+        int32_t t0 = dt->hull_tri, c = t0;
+        if (t0 < 0 || (size_t)t0 >= dt->ntri || !vt__tri_is_inf(dt, t0)) {
+            set_err(dt, "no valid hull triangle");
+            return VT_E_CHECK;
+        }
+        do {
+            uint32_t u, w, u2, w2;
+            int k, k2;
+            int32_t n2;
+            inf_edge(dt, c, &u, &w, &k);
+            n2 = vt__tri_of(dt->tw[3 * c + k]);
+            inf_edge(dt, n2, &u2, &w2, &k2);
+            /* CCW hull order: w -> u -> u2 */
+            if (w2 != u) {
+                set_err(dt, "hull chain broken at site %lu", (unsigned long)u);
+                return VT_E_CHECK;
+            }
+            {
+                int o = vt__orient2d_i(P(dt, w), P(dt, u), P(dt, u2));
+                if (o < 0 || (o == 0 && !strictly_between(P(dt, w), P(dt, u2), P(dt, u)))) {
+                    set_err(dt, "hull is not convex at site %lu", (unsigned long)u);
+                    return VT_E_CHECK;
+                }
+            }
+            h++;
+            c = n2;
+        } while (c != t0 && h <= ninf);
+        if (h != ninf) {
+            set_err(dt, "hull loop has %zu edges but there are %zu infinite triangles", h,
+                    ninf);
+            return VT_E_CHECK;
+        }
+    }
+    if (nfin != 2 * nverts - 2 - h) {
+        set_err(dt, "%zu finite triangles, expected 2n-2-h = %zu", nfin, 2 * nverts - 2 - h);
+        return VT_E_CHECK;
+    }
+    return VT_OK;
+}
+
+size_t vt_delaunay_memory(const vt_delaunay *dt)
+{
+    if (!dt)
+        return 0;
+    return sizeof *dt + dt->cap_pts * sizeof *dt->pts + dt->cap_vedge * sizeof *dt->vedge +
+           dt->cap_tv * sizeof *dt->tv + dt->cap_tw * sizeof *dt->tw +
+           dt->cap_mark * sizeof *dt->mark + dt->cap_pending * sizeof *dt->pending +
+           dt->cap_phash * sizeof *dt->phash + dt->cap_bnd * sizeof *dt->bnd +
+           dt->cap_cav * sizeof *dt->cav + dt->cap_stack * sizeof *dt->stack;
+}

@@ -1,0 +1,100 @@
+/*
+ * dt_internal.h - the triangulation's data layout, shared by the delaunay module
+ * and the modules built on it (voronoi, interp).  Not a public header.
+ *
+ * Flat half-edge mesh closed by a vertex at infinity (VT__INF): every hull edge a->b
+ * has an infinite triangle (b, a, INF) on its outer side, so every half-edge has a
+ * twin and the mesh is a triangulated sphere: with n sites there are 2n - 2 triangles
+ * in all, 2n - 2 - h of them finite (h = sites on the hull boundary).
+ *
+ *   triangle t owns half-edges 3t, 3t+1, 3t+2:
+ *
+ *              tv[3t+2]
+ *               /    ^
+ *      he 3t+2 /      \ he 3t+1          half-edge e goes from tv[e] to tv[next(e)],
+ *             v        \                 with the triangle on its left (CCW).
+ *        tv[3t] -----> tv[3t+1]          tw[e] is the opposite half-edge in the
+ *               he 3t                    neighbouring triangle.
+ *
+ * Every slot in [0, ntri) is a live triangle: an insertion rewrites its cavity's
+ * slots in place and appends two.  vedge[v] is an outgoing half-edge of site v, or -1
+ * while v is pending (not yet in the 2-D triangulation).
+ */
+#ifndef VT_DELAUNAY_DT_INTERNAL_H
+#define VT_DELAUNAY_DT_INTERNAL_H
+
+#include <stdint.h>
+
+#include "common/alloc.h"
+#include "delaunay/predicates.h"
+#include "voroterra/delaunay.h"
+
+#define VT__INF UINT32_MAX
+
+struct vt__boundary {
+    uint32_t org, dst; /* boundary edge org -> dst, cavity on its left */
+    int32_t out;       /* the twin half-edge outside the cavity */
+};
+
+struct vt_delaunay {
+    struct vt_allocator al;
+    struct vt__pt *pts; /* [npts] site positions by id */
+    int32_t *vedge;     /* [npts] outgoing half-edge or -1 */
+    size_t npts, cap_pts, cap_vedge;
+
+    uint32_t *tv;      /* [3*ntri] vertex ids */
+    int32_t *tw;       /* [3*ntri] twin half-edges */
+    uint8_t *mark;     /* [ntri] scratch marks for the cavity search (always 0 between calls) */
+    size_t ntri, cap_tv, cap_tw, cap_mark; /* ntri = slots in use */
+    size_t nfinite; /* live finite triangles */
+    int32_t last_tri; /* a live finite triangle: default start of walks */
+
+    int is2d;
+    uint32_t *pending; /* ids of sites waiting for a non-collinear triple */
+    size_t npending, cap_pending;
+    uint32_t *phash; /* open-addressing set of pending ids keyed by position */
+    size_t cap_phash; /* 0 or a power of two */
+    int32_t hull_tri; /* an infinite triangle (start of hull traversals) */
+
+    /* scratch of one insertion */
+    struct vt__boundary *bnd;
+    size_t cap_bnd;
+    uint32_t *cav; /* cavity triangles, then tested non-conflict triangles */
+    size_t cap_cav;
+    struct vt__frame *stack;
+    size_t cap_stack;
+
+    char errmsg[160];
+};
+
+static inline int32_t vt__he_next(int32_t e) { return (e % 3 == 2) ? e - 2 : e + 1; }
+static inline int32_t vt__he_prev(int32_t e) { return (e % 3 == 0) ? e + 2 : e - 1; }
+static inline int32_t vt__tri_of(int32_t e) { return e / 3; }
+
+static inline int vt__tri_is_inf(const struct vt_delaunay *dt, int32_t t)
+{
+    const uint32_t *v = dt->tv + 3 * (size_t)t;
+    return v[0] == VT__INF || v[1] == VT__INF || v[2] == VT__INF;
+}
+
+/* Next outgoing half-edge around the origin of e, counter-clockwise. */
+static inline int32_t vt__he_rot_ccw(const struct vt_delaunay *dt, int32_t e)
+{
+    return dt->tw[vt__he_prev(e)];
+}
+
+/* Walk to the triangle containing the double-precision point (qx, qy) (already
+ * normalised with vt__query_coord), starting at triangle `start` (or -1).  Returns a
+ * finite triangle containing the point (closed), or an infinite triangle whose hull
+ * edge has the point strictly on its outer side.  Returns -1 if degenerate. */
+int32_t vt__locate_q(const struct vt_delaunay *dt, double qx, double qy, int32_t start);
+
+/* Canonical owner (nearest site, ties to the smallest (x, y)) of the normalised
+ * query q, by descent from site v (which must be in the 2-D mesh). */
+uint32_t vt__nearest_from(const struct vt_delaunay *dt, double qx, double qy, uint32_t v);
+
+/* A live finite triangle incident to site v (or any live finite triangle if v is
+ * VT_NO_SITE or pending); -1 if not 2-D. */
+int32_t vt__start_tri(const struct vt_delaunay *dt, uint32_t v);
+
+#endif

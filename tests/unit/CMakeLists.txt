@@ -1,0 +1,12 @@
+# One test program per module; each asserts properties against independent references.
+function(vt_unit_test name)
+  add_executable(${name} ${name}.c)
+  target_link_libraries(${name} PRIVATE voroterra m)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(${name} PRIVATE ${VT_WARNINGS})
+  add_test(NAME ${name} COMMAND ${name})
+endfunction()
+
+vt_unit_test(test_predicates)
+vt_unit_test(test_delaunay)
+vt_unit_test(test_voronoi)
