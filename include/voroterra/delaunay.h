@@ -9,8 +9,8 @@
  * whatever the insertion order (the encoder inserts sites in error order, the
  * decoder in stream order, and both must hold identical meshes).
  *
- * Sites are numbered 0, 1, 2, ... in insertion order (batch insertion: in input
- * order, duplicates removed).  Until three non-collinear sites exist the sites are
+ * Sites are numbered 0, 1, 2, ... in insertion order (batch insertion: in the
+ * batch's internal spatial order, reported through its `ids` output).  Until three non-collinear sites exist the sites are
  * kept aside ("pending") and geometric queries return VT_E_DEGENERATE.
  *
  * Thread-safety: a handle may be read (queries, iteration, check) from several
@@ -76,15 +76,16 @@ VT_API int vt_delaunay_insert(vt_delaunay *dt, int32_t x, int32_t y, uint32_t hi
  * inside each round; the order depends on positions only).
  *   n      IN  number of points.
  *   xy     IN  [2*n] borrowed: x0, y0, x1, y1, ...
- *   ids    OUT [n] (may be NULL): for each input point the id of its site.  Input
- *              points equal to an earlier one (or to an existing site) are merged:
- *              they get the id of that site and are counted in *nduplicates.
- *              New distinct sites get consecutive ids in input order.
+ *   ids    OUT [n] (may be NULL): for each input point the id of its site.  The new
+ *              distinct sites get the consecutive ids count..count+k-1 in insertion
+ *              order, which is a function of the positions only (so identical input
+ *              sets get identical numberings).  Input points equal to an already
+ *              inserted point or existing site are merged: they get that site's id and
+ *              are counted in *nduplicates.
  *   nduplicates OUT (may be NULL) number of merged input points.
  * @return VT_OK, VT_E_RANGE (nothing inserted; see vt_delaunay_errmsg for the
- *         offending index), VT_E_NOMEM (the triangulation is left unchanged if the
- *         failure happens before insertion starts, which is where all large
- *         allocations are made), VT_E_INVALID.
+ *         offending index), VT_E_NOMEM or VT_E_CHECK (the sites inserted so far stay,
+ *         with their ids set; the others get VT_NO_SITE), VT_E_INVALID.
  */
 VT_API int vt_delaunay_insert_batch(vt_delaunay *dt, size_t n, const int32_t *xy, uint32_t *ids,
                                     size_t *nduplicates);

@@ -54,13 +54,17 @@ VT_API const char *vt_version_string(void);
 
 /*
  * Optional custom allocator, given to every create function.  alloc(opaque, size)
- * returns NULL on failure; free(opaque, ptr) accepts NULL.  Passing a NULL
- * allocator pointer selects malloc/free.  The struct is copied at create time.
+ * returns NULL on failure; free(opaque, ptr) accepts NULL.  realloc may be NULL, in
+ * which case growing arrays are moved with alloc + copy + free (which briefly holds
+ * both blocks); with realloc(opaque, ptr, size) (NULL on failure, old block intact)
+ * large arrays can grow in place.  Passing a NULL allocator pointer selects the C
+ * library's malloc/realloc/free.  The struct is copied at create time.
  */
 struct vt_allocator {
     void *(*alloc)(void *opaque, size_t size);
     void (*free)(void *opaque, void *ptr);
     void *opaque;
+    void *(*realloc)(void *opaque, void *ptr, size_t size);
 };
 
 #ifdef __cplusplus

@@ -18,6 +18,12 @@ static void default_free(void *opaque, void *ptr)
     free(ptr);
 }
 
+static void *default_realloc(void *opaque, void *ptr, size_t size)
+{
+    (void)opaque;
+    return realloc(ptr, size);
+}
+
 void vt__allocator_init(struct vt_allocator *dst, const struct vt_allocator *src)
 {
     if (src && src->alloc && src->free) {
@@ -25,6 +31,7 @@ void vt__allocator_init(struct vt_allocator *dst, const struct vt_allocator *src
     } else {
         dst->alloc = default_alloc;
         dst->free = default_free;
+        dst->realloc = default_realloc;
         dst->opaque = NULL;
     }
 }
@@ -64,6 +71,14 @@ int vt__grow(const struct vt_allocator *al, void **ptr, size_t *cap, size_t need
         ncap = 16;
     if (!vt__mul_ok(ncap, elem, &bytes))
         return VT_E_NOMEM;
+    if (al->realloc && *ptr) {
+        p = al->realloc(al->opaque, *ptr, bytes);
+        if (!p)
+            return VT_E_NOMEM;
+        *ptr = p;
+        *cap = ncap;
+        return VT_OK;
+    }
     p = vt__alloc(al, bytes);
     if (!p)
         return VT_E_NOMEM;

@@ -41,6 +41,9 @@ static void set_err(vt_delaunay *dt, const char *fmt, ...)
 
 /* ---- creation ----------------------------------------------------------------- */
 
+static int reserve_tris(vt_delaunay *dt, size_t extra);
+static int reserve_pts(vt_delaunay *dt, size_t n);
+
 int vt_delaunay_create(size_t expected_sites, const struct vt_allocator *alloc, vt_delaunay **out)
 {
     struct vt_allocator al;
@@ -58,10 +61,9 @@ int vt_delaunay_create(size_t expected_sites, const struct vt_allocator *alloc, 
     dt->last_tri = -1;
     dt->hull_tri = -1;
     if (expected_sites) {
-        int r = vt__grow(&al, (void **)&dt->pts, &dt->cap_pts, expected_sites, sizeof *dt->pts);
-        if (r == VT_OK)
-            r = vt__grow(&al, (void **)&dt->vedge, &dt->cap_vedge, expected_sites,
-                         sizeof *dt->vedge);
+        int r = reserve_pts(dt, expected_sites);
+        if (r == VT_OK && expected_sites < (size_t)INT32_MAX / 6)
+            r = reserve_tris(dt, 2 * expected_sites + 8);
         if (r != VT_OK) {
             vt_delaunay_destroy(dt);
             return r;
@@ -79,9 +81,7 @@ void vt_delaunay_destroy(vt_delaunay *dt)
     al = &dt->al;
     vt__free(al, dt->pts);
     vt__free(al, dt->vedge);
-    vt__free(al, dt->tv);
-    vt__free(al, dt->tw);
-    vt__free(al, dt->mark);
+    vt__free(al, dt->tri);
     vt__free(al, dt->pending);
     vt__free(al, dt->phash);
     vt__free(al, dt->bnd);
@@ -99,29 +99,15 @@ void vt_delaunay_destroy(vt_delaunay *dt)
 static int reserve_tris(vt_delaunay *dt, size_t extra)
 {
     size_t need = dt->ntri + extra;
-    int r;
-    if (need <= dt->cap_mark)
+    if (need <= dt->cap_tri)
         return VT_OK;
-    if (need > (size_t)INT32_MAX / 3)
+    if (need > (size_t)INT32_MAX / 4)
         return VT_E_NOMEM;
-    r = vt__grow(&dt->al, (void **)&dt->tv, &dt->cap_tv, 3 * need, sizeof *dt->tv);
-    if (r == VT_OK)
-        r = vt__grow(&dt->al, (void **)&dt->tw, &dt->cap_tw, 3 * need, sizeof *dt->tw);
-    if (r == VT_OK)
-        r = vt__grow(&dt->al, (void **)&dt->mark, &dt->cap_mark, need, sizeof *dt->mark);
-    if (r != VT_OK)
-        return r;
-    /* Keep the three arrays' capacities in step (vt__grow may round differently). */
-    if (dt->cap_tv / 3 < dt->cap_mark)
-        dt->cap_mark = dt->cap_tv / 3;
-    if (dt->cap_tw / 3 < dt->cap_mark)
-        dt->cap_mark = dt->cap_tw / 3;
-    return VT_OK;
+    return vt__grow(&dt->al, (void **)&dt->tri, &dt->cap_tri, need, sizeof *dt->tri);
 }
 
 static int32_t new_tri(vt_delaunay *dt)
 {
-    dt->mark[dt->ntri] = 0;
     return (int32_t)dt->ntri++;
 }
 
@@ -142,15 +128,14 @@ static inline struct vt__pt P(const vt_delaunay *dt, uint32_t v)
 
 static void set_tri(vt_delaunay *dt, int32_t t, uint32_t a, uint32_t b, uint32_t c)
 {
-    dt->tv[3 * t] = a;
-    dt->tv[3 * t + 1] = b;
-    dt->tv[3 * t + 2] = c;
+    struct vt__tri *r = &dt->tri[t];
+    r->v[0] = a, r->v[1] = b, r->v[2] = c;
 }
 
 static void link(vt_delaunay *dt, int32_t e, int32_t f)
 {
-    dt->tw[e] = f;
-    dt->tw[f] = e;
+    dt->tri[e >> 2].n[e & 3] = f;
+    dt->tri[f >> 2].n[f & 3] = e;
 }
 
 /* Build the mesh of one CCW triangle (a, b, c) and its three infinite neighbours.
@@ -162,16 +147,16 @@ static void make_first(vt_delaunay *dt, uint32_t a, uint32_t b, uint32_t c)
     set_tri(dt, tab, b, a, VT__INF);
     set_tri(dt, tbc, c, b, VT__INF);
     set_tri(dt, tca, a, c, VT__INF);
-    link(dt, 3 * t0 + 0, 3 * tab + 0);
-    link(dt, 3 * t0 + 1, 3 * tbc + 0);
-    link(dt, 3 * t0 + 2, 3 * tca + 0);
+    link(dt, 4 * t0 + 0, 4 * tab + 0);
+    link(dt, 4 * t0 + 1, 4 * tbc + 0);
+    link(dt, 4 * t0 + 2, 4 * tca + 0);
     /* a->INF (tab, he 1) with INF->a (tca, he 2), and so on around. */
-    link(dt, 3 * tab + 1, 3 * tca + 2);
-    link(dt, 3 * tbc + 1, 3 * tab + 2);
-    link(dt, 3 * tca + 1, 3 * tbc + 2);
-    dt->vedge[a] = 3 * t0 + 0;
-    dt->vedge[b] = 3 * t0 + 1;
-    dt->vedge[c] = 3 * t0 + 2;
+    link(dt, 4 * tab + 1, 4 * tca + 2);
+    link(dt, 4 * tbc + 1, 4 * tab + 2);
+    link(dt, 4 * tca + 1, 4 * tbc + 2);
+    dt->vedge[a] = 4 * t0 + 0;
+    dt->vedge[b] = 4 * t0 + 1;
+    dt->vedge[c] = 4 * t0 + 2;
     dt->nfinite = 1;
     dt->last_tri = t0;
     dt->hull_tri = tab;
@@ -206,18 +191,18 @@ static int32_t locate_i(const vt_delaunay *dt, struct vt__pt p, int32_t t, uint3
     uint32_t rnd = 0x9E3779B9u;
 
     for (;;) {
-        const uint32_t *v = dt->tv + 3 * (size_t)t;
+        const uint32_t *v = dt->tri[t].v;
         int32_t next = -1;
         int k, j0;
         rnd = rnd * 1664525u + 1013904223u;
         j0 = (int)(rnd >> 30) % 3; /* stochastic edge order (Devillers et al. 2002) */
         for (k = 0; k < 3; k++) {
             int j = (j0 + k) % 3;
-            int32_t e = 3 * t + j;
+            int32_t e = 4 * t + j;
             if (e == came)
                 continue;
             if (vt__orient2d_i(P(dt, v[j]), P(dt, v[(j + 1) % 3]), p) < 0) {
-                next = dt->tw[e];
+                next = vt__twin(dt, e);
                 break;
             }
         }
@@ -248,18 +233,18 @@ int32_t vt__locate_q(const vt_delaunay *dt, double qx, double qy, int32_t t)
     if (t < 0 || vt__tri_is_inf(dt, t))
         t = dt->last_tri;
     for (;;) {
-        const uint32_t *v = dt->tv + 3 * (size_t)t;
+        const uint32_t *v = dt->tri[t].v;
         int32_t next = -1;
         int k, j0;
         rnd = rnd * 1664525u + 1013904223u;
         j0 = (int)(rnd >> 30) % 3;
         for (k = 0; k < 3; k++) {
             int j = (j0 + k) % 3;
-            int32_t e = 3 * t + j;
+            int32_t e = 4 * t + j;
             if (e == came)
                 continue;
             if (vt__orient2d_q(P(dt, v[j]), P(dt, v[(j + 1) % 3]), qx, qy) < 0) {
-                next = dt->tw[e];
+                next = vt__twin(dt, e);
                 break;
             }
         }
@@ -287,7 +272,7 @@ static int strictly_between(struct vt__pt a, struct vt__pt b, struct vt__pt p)
 
 static int in_conflict(const vt_delaunay *dt, int32_t t, struct vt__pt p)
 {
-    const uint32_t *v = dt->tv + 3 * (size_t)t;
+    const uint32_t *v = dt->tri[t].v;
     int k, o;
     if (v[0] != VT__INF && v[1] != VT__INF && v[2] != VT__INF)
         return vt__incircle_sos(P(dt, v[0]), P(dt, v[1]), P(dt, v[2]), p) > 0;
@@ -311,6 +296,21 @@ static int grow_scratch(vt_delaunay *dt, size_t ncav, size_t nbnd)
     if (r == VT_OK)
         r = vt__grow(&dt->al, (void **)&dt->bnd, &dt->cap_bnd, nbnd, sizeof *dt->bnd);
     return r;
+}
+
+/* The cavity search will test the neighbours of t next: start their (random, when
+ * the encoder inserts in error order) memory loads together rather than one after
+ * the other. */
+static inline void prefetch_neighbours(const vt_delaunay *dt, int32_t t)
+{
+#if defined(__GNUC__)
+    const int32_t *n = dt->tri[t].n;
+    __builtin_prefetch(&dt->tri[n[0] >> 2]);
+    __builtin_prefetch(&dt->tri[n[1] >> 2]);
+    __builtin_prefetch(&dt->tri[n[2] >> 2]);
+#else
+    (void)dt, (void)t;
+#endif
 }
 
 /* Insert site `id` (position already in pts) into the 2-D mesh. */
@@ -338,11 +338,13 @@ static int insert_site(vt_delaunay *dt, uint32_t id, int32_t start, uint32_t *du
         return VT_E_DUPLICATE;
     }
 
-    /* Depth-first cavity search.  A triangle found not in conflict is marked 2 and
-     * always contributes the boundary edge it was reached by, so the triangles to
-     * unmark afterwards are exactly those holding the boundary twins. */
-    dt->mark[t] = 1;
+    /* Depth-first cavity search.  No visited marks are needed: with exact predicates
+     * the cavity's dual graph is a tree, and each triangle is entered through one
+     * edge and never looks back through it.  A non-conflict triangle adjacent to the
+     * cavity along two edges is simply tested twice (same answer).  A broken mesh
+     * cannot loop forever: the cavity may not outgrow the mesh. */
     dt->cav[ncav++] = (uint32_t)t;
+    prefetch_neighbours(dt, t);
     dt->stack[sp].t = t, dt->stack[sp].base = 2, dt->stack[sp].k = 0, dt->stack[sp].nk = 3;
     sp++;
     while (sp) {
@@ -352,41 +354,34 @@ static int insert_site(vt_delaunay *dt, uint32_t id, int32_t start, uint32_t *du
             sp--;
             continue;
         }
-        e = 3 * f->t + (f->base + 1 + f->k) % 3;
+        e = 4 * f->t + (f->base + 1 + f->k) % 3;
         f->k++;
-        te = dt->tw[e];
+        te = vt__twin(dt, e);
         u = vt__tri_of(te);
         if (ncav + 3 > dt->cap_cav || nb + 1 > dt->cap_bnd) {
             if ((r = grow_scratch(dt, 2 * dt->cap_cav, 2 * dt->cap_bnd)) != VT_OK)
                 goto fail;
         }
-        if (dt->mark[u] == 0) {
-            if (in_conflict(dt, u, p)) {
-                dt->mark[u] = 1;
-                dt->cav[ncav++] = (uint32_t)u;
-                dt->stack[sp].t = u, dt->stack[sp].base = (uint8_t)(te % 3);
-                dt->stack[sp].k = 0, dt->stack[sp].nk = 2;
-                sp++;
-                continue;
+        if (in_conflict(dt, u, p)) {
+            if (ncav >= dt->ntri) {
+                set_err(dt, "cavity larger than the mesh (broken mesh)");
+                return VT_E_CHECK;
             }
-            dt->mark[u] = 2;
-        } else if (dt->mark[u] == 1) {
-            continue; /* cannot happen: the cavity's dual graph is a tree */
+            dt->cav[ncav++] = (uint32_t)u;
+            prefetch_neighbours(dt, u);
+            dt->stack[sp].t = u, dt->stack[sp].base = (uint8_t)(te & 3);
+            dt->stack[sp].k = 0, dt->stack[sp].nk = 2;
+            sp++;
+            continue;
         }
-        dt->bnd[nb].org = dt->tv[e];
-        dt->bnd[nb].dst = dt->tv[vt__he_next(e)];
+        dt->bnd[nb].org = vt__org(dt, e);
+        dt->bnd[nb].dst = vt__org(dt, vt__he_next(e));
         dt->bnd[nb].out = te;
         nb++;
     }
 
-    /* Unmark the tested neighbours (each boundary twin lies in one of them). */
-    for (i = 0; i < nb; i++)
-        dt->mark[vt__tri_of(dt->bnd[i].out)] = 0;
-
     if (nb != ncav + 2) {
         set_err(dt, "cavity of %zu triangles has %zu boundary edges", ncav, nb);
-        for (i = 0; i < ncav; i++)
-            dt->mark[dt->cav[i]] = 0;
         return VT_E_CHECK;
     }
 
@@ -400,29 +395,30 @@ static int insert_site(vt_delaunay *dt, uint32_t id, int32_t start, uint32_t *du
         int32_t s = (int32_t)dt->cav[i];
         const struct vt__boundary *b = &dt->bnd[i];
         set_tri(dt, s, b->org, b->dst, id);
-        dt->mark[s] = 0;
-        link(dt, 3 * s, b->out);
+        link(dt, 4 * s, b->out);
         if (b->org != VT__INF && b->dst != VT__INF) {
             dt->nfinite++;
             dt->last_tri = s;
         } else {
             dt->hull_tri = s;
         }
-        if (b->org != VT__INF)
-            dt->vedge[b->org] = 3 * s;
     }
+    /* Link the fan and refresh vedge, preferring half-edges of finite triangles so
+     * that vt__start_tri() rarely has to rotate: org_i is the origin of edge 0 of
+     * triangle i and of edge 1 of triangle i-1. */
+    dt->vedge[id] = 4 * (int32_t)dt->cav[0] + 2;
     for (i = 0; i < nb; i++) {
         int32_t s = (int32_t)dt->cav[i], s2 = (int32_t)dt->cav[(i + 1) % nb];
-        link(dt, 3 * s + 1, 3 * s2 + 2);
+        uint32_t o2 = dt->bnd[(i + 1) % nb].org;
+        link(dt, 4 * s + 1, 4 * s2 + 2);
+        if (dt->bnd[i].org != VT__INF && dt->bnd[i].dst != VT__INF)
+            dt->vedge[id] = 4 * s + 2;
+        if (o2 != VT__INF) /* o2 == dst_i */
+            dt->vedge[o2] = dt->bnd[(i + 1) % nb].dst != VT__INF ? 4 * s2 : 4 * s + 1;
     }
-    dt->vedge[id] = 3 * (int32_t)dt->cav[0] + 2;
     return VT_OK;
 
 fail:
-    for (i = 0; i < ncav; i++)
-        dt->mark[dt->cav[i]] = 0;
-    for (i = 0; i < nb; i++)
-        dt->mark[vt__tri_of(dt->bnd[i].out)] = 0;
     return r;
 }
 
@@ -620,44 +616,11 @@ int vt_delaunay_insert(vt_delaunay *dt, int32_t x, int32_t y, uint32_t hint, uin
     return r;
 }
 
-/* Remove the merged duplicates of a batch from the id space: ids stay consecutive
- * and in input order.  map[i] receives the final id of batch point i. */
-static void compact_batch(vt_delaunay *dt, size_t base, size_t n, const uint32_t *dupof,
-                          uint32_t *map)
-{
-    size_t i, j, next = base;
-    for (i = 0; i < n; i++)
-        map[i] = dupof[i] == VT__INF ? (uint32_t)next++ : VT__INF;
-    for (i = 0; i < n; i++) {
-        if (dupof[i] == VT__INF) {
-            dt->pts[map[i]] = dt->pts[base + i];
-            dt->vedge[map[i]] = dt->vedge[base + i];
-        }
-    }
-    for (j = 0; j < 3 * dt->ntri; j++) {
-        uint32_t v = dt->tv[j];
-        if (v != VT__INF && v >= base)
-            dt->tv[j] = map[v - base];
-    }
-    for (j = 0; j < dt->npending; j++)
-        if (dt->pending[j] >= base)
-            dt->pending[j] = map[dt->pending[j] - base];
-    if (dt->npending)
-        phash_rebuild(dt, dt->npending); /* same size as before: cannot need more */
-    for (i = 0; i < n; i++) {
-        if (dupof[i] != VT__INF) {
-            uint32_t d = dupof[i];
-            map[i] = d >= base ? map[d - base] : d;
-        }
-    }
-    dt->npts = next;
-}
-
 int vt_delaunay_insert_batch(vt_delaunay *dt, size_t n, const int32_t *xy, uint32_t *ids,
                              size_t *nduplicates)
 {
-    size_t base, i, ndup = 0;
-    uint32_t *order = NULL, *dupof = NULL;
+    size_t i, ndup = 0;
+    uint32_t *order = NULL;
     int r;
 
     if (nduplicates)
@@ -667,68 +630,56 @@ int vt_delaunay_insert_batch(vt_delaunay *dt, size_t n, const int32_t *xy, uint3
     dt->errmsg[0] = 0;
     if (n == 0)
         return VT_OK;
-    base = dt->npts;
-    if (n > (size_t)UINT32_MAX - 2 - base)
+    if (n > (size_t)UINT32_MAX - 2 - dt->npts)
         return VT_E_NOMEM;
     for (i = 0; i < n; i++)
         if ((r = check_coord(dt, xy[2 * i], xy[2 * i + 1], i, 1)) != VT_OK)
             return r;
-    if ((r = reserve_pts(dt, base + n)) != VT_OK)
+    if ((r = reserve_pts(dt, dt->npts + n)) != VT_OK)
         return r;
-    for (i = 0; i < n; i++) {
-        dt->pts[base + i].x = xy[2 * i];
-        dt->pts[base + i].y = xy[2 * i + 1];
-        dt->vedge[base + i] = -1;
-    }
     order = vt__alloc(&dt->al, n * sizeof *order);
     if (!order)
         return VT_E_NOMEM;
-    if ((r = vt__spatial_sort(&dt->al, dt->pts + base, n, order)) != VT_OK)
+    if ((r = vt__spatial_sort(&dt->al, xy, n, order)) != VT_OK)
         goto out;
     /* Triangles: 2(n+1) - 4 in all for n sites; reserve once. */
     if ((r = reserve_tris(dt, 2 * n + 8)) != VT_OK)
         goto out;
     if ((r = grow_scratch(dt, 64, 64)) != VT_OK)
         goto out;
+    if (ids)
+        for (i = 0; i < n; i++)
+            ids[i] = VT_NO_SITE;
 
+    /* Sites are numbered in insertion order, so that the coordinates of mesh
+     * neighbours - inserted close together in BRIO/Hilbert order - sit close together
+     * in memory; numbering them in input order would make every coordinate read of
+     * the cavity search a cache miss. */
     for (i = 0; i < n; i++) {
-        uint32_t li = order[i], dup = VT__INF;
-        r = insert_any(dt, (uint32_t)(base + li), -1, &dup);
-        if (r == VT_E_DUPLICATE) {
-            if (!dupof) {
-                size_t j;
-                dupof = vt__alloc(&dt->al, n * sizeof *dupof);
-                if (!dupof) {
-                    r = VT_E_NOMEM;
-                    goto out;
-                }
-                for (j = 0; j < n; j++)
-                    dupof[j] = VT__INF;
-            }
-            dupof[li] = dup;
+        uint32_t li = order[i], id = (uint32_t)dt->npts, dup = VT__INF;
+        dt->pts[id].x = xy[2 * li];
+        dt->pts[id].y = xy[2 * li + 1];
+        dt->vedge[id] = -1;
+        r = insert_any(dt, id, -1, &dup);
+        if (r == VT_OK) {
+            dt->npts++;
+            if (ids)
+                ids[li] = id;
+        } else if (r == VT_E_DUPLICATE) {
             ndup++;
+            if (ids)
+                ids[li] = dup;
             r = VT_OK;
-        } else if (r != VT_OK) {
+        } else {
             set_err(dt, "batch insertion stopped at point %lu: %s", (unsigned long)li,
                     vt_strerror(r));
             goto out;
         }
     }
-    if (ndup) {
-        compact_batch(dt, base, n, dupof, order);
-        if (ids)
-            memcpy(ids, order, n * sizeof *ids);
-    } else {
-        dt->npts = base + n;
-        if (ids)
-            for (i = 0; i < n; i++)
-                ids[i] = (uint32_t)(base + i);
-    }
+out:
     if (nduplicates)
         *nduplicates = ndup;
-out:
     vt__free(&dt->al, order);
-    vt__free(&dt->al, dupof);
     return r;
 }
 
@@ -761,7 +712,7 @@ int vt_delaunay_triangles(const vt_delaunay *dt, uint32_t *tri, size_t cap, size
     for (t = 0; t < dt->ntri; t++) {
         if (vt__tri_is_inf(dt, (int32_t)t))
             continue;
-        memcpy(tri + 3 * k, dt->tv + 3 * t, 3 * sizeof *tri);
+        memcpy(tri + 3 * k, dt->tri[t].v, 3 * sizeof *tri);
         k++;
     }
     return VT_OK;
@@ -781,7 +732,7 @@ int vt_delaunay_neighbors(const vt_delaunay *dt, uint32_t id, uint32_t *out, siz
         return VT_E_DEGENERATE;
     e0 = e = dt->vedge[id];
     do {
-        uint32_t w = dt->tv[vt__he_next(e)];
+        uint32_t w = vt__org(dt, vt__he_next(e));
         if (w != VT__INF) {
             if (k < cap)
                 out[k] = w;
@@ -796,7 +747,7 @@ int vt_delaunay_neighbors(const vt_delaunay *dt, uint32_t id, uint32_t *out, siz
 /* The finite edge u -> w of an infinite triangle (INF at position k). */
 static void inf_edge(const vt_delaunay *dt, int32_t t, uint32_t *u, uint32_t *w, int *kinf)
 {
-    const uint32_t *v = dt->tv + 3 * (size_t)t;
+    const uint32_t *v = dt->tri[t].v;
     int k = v[0] == VT__INF ? 0 : v[1] == VT__INF ? 1 : 2;
     *u = v[(k + 1) % 3];
     *w = v[(k + 2) % 3];
@@ -822,7 +773,7 @@ int vt_delaunay_hull(const vt_delaunay *dt, uint32_t *out, size_t cap, size_t *c
         if (k < cap)
             out[k] = u;
         k++;
-        t = vt__tri_of(dt->tw[3 * t + kinf]);
+        t = vt__tri_of(vt__twin(dt, 4 * t + kinf));
     } while (t != dt->hull_tri && k <= dt->npts);
     *count = k;
     return k <= cap ? VT_OK : VT_E_DST_TOO_SMALL;
@@ -862,7 +813,7 @@ int vt_delaunay_locate(const vt_delaunay *dt, double x, double y, uint32_t hint,
         *where = VT_LOC_OUTSIDE;
         return VT_OK;
     }
-    memcpy(tri, dt->tv + 3 * (size_t)t, 3 * sizeof *tri);
+    memcpy(tri, dt->tri[t].v, 3 * sizeof *tri);
     for (j = 0; j < 3; j++)
         zeros += vt__orient2d_q(P(dt, tri[j]), P(dt, tri[(j + 1) % 3]), x, y) == 0;
     *where = zeros == 0 ? VT_LOC_INSIDE : zeros == 1 ? VT_LOC_EDGE : VT_LOC_VERTEX;
@@ -894,7 +845,7 @@ uint32_t vt__nearest_from(const vt_delaunay *dt, double qx, double qy, uint32_t 
         int32_t e0 = dt->vedge[v], e = e0;
         moved = 0;
         do {
-            uint32_t w = dt->tv[vt__he_next(e)];
+            uint32_t w = vt__org(dt, vt__he_next(e));
             if (w != VT__INF && owner_better(dt, w, v, qx, qy)) {
                 v = w;
                 moved = 1;
@@ -921,9 +872,9 @@ int vt_delaunay_nearest(const vt_delaunay *dt, double x, double y, uint32_t hint
     t = vt__locate_q(dt, x, y, vt__start_tri(dt, hint));
     if (t < 0)
         return VT_E_CHECK;
-    v = dt->tv[3 * t];
+    v = dt->tri[t].v[0];
     if (v == VT__INF)
-        v = dt->tv[3 * t + 1];
+        v = dt->tri[t].v[1];
     *site = vt__nearest_from(dt, x, y, v);
     return VT_OK;
 }
@@ -944,14 +895,10 @@ int vt_delaunay_check(vt_delaunay *dt)
         return VT_OK;
     }
     for (t = 0; t < dt->ntri; t++) {
-        const uint32_t *v = dt->tv + 3 * t;
+        const uint32_t *v = dt->tri[t].v;
         int j, ninfv = 0;
-        if (dt->mark[t] != 0) {
-            set_err(dt, "triangle %zu has a stale mark", t);
-            return VT_E_CHECK;
-        }
         for (j = 0; j < 3; j++) {
-            int32_t e = (int32_t)(3 * t + (size_t)j), f = dt->tw[e];
+            int32_t e = (int32_t)(4 * t + (size_t)j), f = vt__twin(dt, e);
             if (v[j] == VT__INF) {
                 ninfv++;
             } else if (v[j] >= dt->npts) {
@@ -959,11 +906,11 @@ int vt_delaunay_check(vt_delaunay *dt)
                         (unsigned long)v[j], dt->npts);
                 return VT_E_CHECK;
             }
-            if (f < 0 || (size_t)f >= 3 * dt->ntri || dt->tw[f] != e) {
+            if (f < 0 || (size_t)f >= 4 * dt->ntri || (f & 3) == 3 || vt__twin(dt, f) != e) {
                 set_err(dt, "half-edge %ld has a broken twin", (long)e);
                 return VT_E_CHECK;
             }
-            if (dt->tv[f] != dt->tv[vt__he_next(e)] || dt->tv[vt__he_next(f)] != v[j]) {
+            if (vt__org(dt, f) != vt__org(dt, vt__he_next(e)) || vt__org(dt, vt__he_next(f)) != v[j]) {
                 set_err(dt, "half-edge %ld and its twin disagree on endpoints", (long)e);
                 return VT_E_CHECK;
             }
@@ -985,8 +932,8 @@ int vt_delaunay_check(vt_delaunay *dt)
         /* Local Delaunay test of each edge against the opposite vertex.  For a hull
          * edge the "circle" of the infinite triangle is the outer half-plane. */
         for (j = 0; j < 3; j++) {
-            int32_t f = dt->tw[3 * t + (size_t)j];
-            uint32_t opp = dt->tv[vt__he_prev(f)];
+            int32_t f = vt__twin(dt, (int32_t)(4 * t + (size_t)j));
+            uint32_t opp = vt__org(dt, vt__he_prev(f));
             if (opp == VT__INF)
                 continue;
             if (vt__incircle_sos(P(dt, v[0]), P(dt, v[1]), P(dt, v[2]), P(dt, opp)) > 0) {
@@ -1005,7 +952,7 @@ int vt_delaunay_check(vt_delaunay *dt)
         if (e < 0)
             continue;
         nverts++;
-        if ((size_t)e >= 3 * dt->ntri || dt->tv[e] != i) {
+        if ((size_t)e >= 4 * dt->ntri || (e & 3) == 3 || vt__org(dt, e) != i) {
             set_err(dt, "site %zu has a wrong incident half-edge", i);
             return VT_E_CHECK;
         }
@@ -1031,7 +978,7 @@ int vt_delaunay_check(vt_delaunay *dt)
             int k, k2;
             int32_t n2;
             inf_edge(dt, c, &u, &w, &k);
-            n2 = vt__tri_of(dt->tw[3 * c + k]);
+            n2 = vt__tri_of(vt__twin(dt, 4 * c + k));
             inf_edge(dt, n2, &u2, &w2, &k2);
             /* CCW hull order: w -> u -> u2 */
             if (w2 != u) {
@@ -1066,8 +1013,7 @@ size_t vt_delaunay_memory(const vt_delaunay *dt)
     if (!dt)
         return 0;
     return sizeof *dt + dt->cap_pts * sizeof *dt->pts + dt->cap_vedge * sizeof *dt->vedge +
-           dt->cap_tv * sizeof *dt->tv + dt->cap_tw * sizeof *dt->tw +
-           dt->cap_mark * sizeof *dt->mark + dt->cap_pending * sizeof *dt->pending +
+           dt->cap_tri * sizeof *dt->tri + dt->cap_pending * sizeof *dt->pending +
            dt->cap_phash * sizeof *dt->phash + dt->cap_bnd * sizeof *dt->bnd +
            dt->cap_cav * sizeof *dt->cav + dt->cap_stack * sizeof *dt->stack;
 }

@@ -7,14 +7,19 @@
  * twin and the mesh is a triangulated sphere: with n sites there are 2n - 2 triangles
  * in all, 2n - 2 - h of them finite (h = sites on the hull boundary).
  *
- *   triangle t owns half-edges 3t, 3t+1, 3t+2:
+ *   triangle t owns half-edges 4t, 4t+1, 4t+2 (4t+3 is unused):
  *
- *              tv[3t+2]
- *               /    ^
- *      he 3t+2 /      \ he 3t+1          half-edge e goes from tv[e] to tv[next(e)],
- *             v        \                 with the triangle on its left (CCW).
- *        tv[3t] -----> tv[3t+1]          tw[e] is the opposite half-edge in the
- *               he 3t                    neighbouring triangle.
+ *             v[2]
+ *             /  ^
+ *     he 4t+2/    \ he 4t+1        half-edge e = 4t+i goes from v[i] to v[(i+1)%3],
+ *           v      \               with the triangle on its left (CCW); n[i] is its
+ *        v[0] ----> v[1]           twin, the opposite half-edge in the neighbour.
+ *             he 4t
+ *
+ * Vertices and twins of a triangle share one 32-byte record (half a cache line):
+ * the encoder inserts sites in error order, i.e. at random places, and a separate
+ * twin array would cost a second cache miss per visited triangle.  The 4-slot
+ * numbering makes next/prev/tri_of shifts and masks instead of divisions by 3.
  *
  * Every slot in [0, ntri) is a live triangle: an insertion rewrites its cavity's
  * slots in place and appends two.  vedge[v] is an outgoing half-edge of site v, or -1
@@ -31,6 +36,11 @@
 
 #define VT__INF UINT32_MAX
 
+struct vt__tri {
+    uint32_t v[4]; /* CCW vertex ids (VT__INF for the infinite vertex); v[3] unused */
+    int32_t n[4];  /* twin half-edge of half-edge 4t+i; n[3] unused */
+};
+
 struct vt__boundary {
     uint32_t org, dst; /* boundary edge org -> dst, cavity on its left */
     int32_t out;       /* the twin half-edge outside the cavity */
@@ -42,10 +52,8 @@ struct vt_delaunay {
     int32_t *vedge;     /* [npts] outgoing half-edge or -1 */
     size_t npts, cap_pts, cap_vedge;
 
-    uint32_t *tv;      /* [3*ntri] vertex ids */
-    int32_t *tw;       /* [3*ntri] twin half-edges */
-    uint8_t *mark;     /* [ntri] scratch marks for the cavity search (always 0 between calls) */
-    size_t ntri, cap_tv, cap_tw, cap_mark; /* ntri = slots in use */
+    struct vt__tri *tri; /* [ntri] */
+    size_t ntri, cap_tri; /* ntri = slots in use */
     size_t nfinite; /* live finite triangles */
     int32_t last_tri; /* a live finite triangle: default start of walks */
 
@@ -67,20 +75,29 @@ struct vt_delaunay {
     char errmsg[160];
 };
 
-static inline int32_t vt__he_next(int32_t e) { return (e % 3 == 2) ? e - 2 : e + 1; }
-static inline int32_t vt__he_prev(int32_t e) { return (e % 3 == 0) ? e + 2 : e - 1; }
-static inline int32_t vt__tri_of(int32_t e) { return e / 3; }
+static inline int32_t vt__he_next(int32_t e) { return ((e & 3) == 2) ? e - 2 : e + 1; }
+static inline int32_t vt__he_prev(int32_t e) { return ((e & 3) == 0) ? e + 2 : e - 1; }
+static inline int32_t vt__tri_of(int32_t e) { return e >> 2; }
+/* Origin vertex and twin of half-edge e. */
+static inline uint32_t vt__org(const struct vt_delaunay *dt, int32_t e)
+{
+    return dt->tri[e >> 2].v[e & 3];
+}
+static inline int32_t vt__twin(const struct vt_delaunay *dt, int32_t e)
+{
+    return dt->tri[e >> 2].n[e & 3];
+}
 
 static inline int vt__tri_is_inf(const struct vt_delaunay *dt, int32_t t)
 {
-    const uint32_t *v = dt->tv + 3 * (size_t)t;
+    const uint32_t *v = dt->tri[t].v;
     return v[0] == VT__INF || v[1] == VT__INF || v[2] == VT__INF;
 }
 
 /* Next outgoing half-edge around the origin of e, counter-clockwise. */
 static inline int32_t vt__he_rot_ccw(const struct vt_delaunay *dt, int32_t e)
 {
-    return dt->tw[vt__he_prev(e)];
+    return vt__twin(dt, vt__he_prev(e));
 }
 
 /* Walk to the triangle containing the double-precision point (qx, qy) (already

@@ -36,7 +36,7 @@ static uint32_t mix32(uint32_t x, uint32_t y)
     return (uint32_t)h;
 }
 
-int vt__spatial_sort(const struct vt_allocator *al, const struct vt__pt *pts, size_t n,
+int vt__spatial_sort(const struct vt_allocator *al, const int32_t *xy, size_t n,
                      uint32_t *order)
 {
     uint32_t *key = NULL, *key2 = NULL, *idx2 = NULL;
@@ -59,13 +59,13 @@ int vt__spatial_sort(const struct vt_allocator *al, const struct vt__pt *pts, si
         return VT_E_NOMEM;
     }
 
-    minx = maxx = pts[0].x;
-    miny = maxy = pts[0].y;
+    minx = maxx = xy[0];
+    miny = maxy = xy[1];
     for (i = 1; i < n; i++) {
-        if (pts[i].x < minx) minx = pts[i].x;
-        if (pts[i].x > maxx) maxx = pts[i].x;
-        if (pts[i].y < miny) miny = pts[i].y;
-        if (pts[i].y > maxy) maxy = pts[i].y;
+        if (xy[2 * i] < minx) minx = xy[2 * i];
+        if (xy[2 * i] > maxx) maxx = xy[2 * i];
+        if (xy[2 * i + 1] < miny) miny = xy[2 * i + 1];
+        if (xy[2 * i + 1] > maxy) maxy = xy[2 * i + 1];
     }
     extent = (uint32_t)(maxx - minx) > (uint32_t)(maxy - miny) ? (uint32_t)(maxx - minx)
                                                                : (uint32_t)(maxy - miny);
@@ -76,9 +76,9 @@ int vt__spatial_sort(const struct vt_allocator *al, const struct vt__pt *pts, si
         max_round++;
 
     for (i = 0; i < n; i++) {
-        uint32_t hx = (uint32_t)(pts[i].x - minx) >> shift;
-        uint32_t hy = (uint32_t)(pts[i].y - miny) >> shift;
-        uint32_t h = mix32((uint32_t)pts[i].x, (uint32_t)pts[i].y);
+        uint32_t hx = (uint32_t)(xy[2 * i] - minx) >> shift;
+        uint32_t hy = (uint32_t)(xy[2 * i + 1] - miny) >> shift;
+        uint32_t h = mix32((uint32_t)xy[2 * i], (uint32_t)xy[2 * i + 1]);
         int r = h ? __builtin_ctz(h) : max_round;
         if (r > max_round)
             r = max_round;

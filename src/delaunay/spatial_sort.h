@@ -15,11 +15,11 @@
  * round by round keeps the expected cavity sizes of randomised insertion while the
  * Hilbert order keeps point location walks short and memory access local.  Both the
  * rounds and the curve depend on positions only, so the order is deterministic.
- *   pts   IN  [n] borrowed.
+ *   xy    IN  [2*n] borrowed lattice coordinates x0, y0, x1, y1, ...
  *   order OUT [n] a permutation of 0..n-1.
  * @return VT_OK, VT_E_NOMEM.
  */
-int vt__spatial_sort(const struct vt_allocator *al, const struct vt__pt *pts, size_t n,
+int vt__spatial_sort(const struct vt_allocator *al, const int32_t *xy, size_t n,
                      uint32_t *order);
 
 /* Hilbert index of (x, y) on a 2^bits x 2^bits grid (x, y < 2^bits, bits <= 16). */

@@ -256,7 +256,7 @@ int vt_voronoi_cell(vt_voronoi *vor, uint32_t site, double *xy, size_t cap, size
     poly[6] = (double)vor->bx0 - v.x, poly[7] = (double)vor->by1 - v.y;
     n = 4;
     do {
-        uint32_t w = dt->tv[vt__he_next(e)];
+        uint32_t w = vt__org(dt, vt__he_next(e));
         if (w != VT__INF && n) {
             /* closer to v (the origin) than to u:  x.d <= |d|^2 / 2 */
             double dx = (double)dt->pts[w].x - v.x, dy = (double)dt->pts[w].y - v.y;

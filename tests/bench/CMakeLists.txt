@@ -1,1 +1,15 @@
-
+# vt-bench: benchmarks are never registered with ctest.
+find_package(Git QUIET)
+set(VT_COMMIT "unknown")
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short HEAD
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE VT_COMMIT
+    OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+endif()
+add_executable(vt_bench vt_bench.c)
+set_target_properties(vt_bench PROPERTIES OUTPUT_NAME vt-bench)
+target_link_libraries(vt_bench PRIVATE voroterra)
+target_compile_options(vt_bench PRIVATE ${VT_WARNINGS})
+string(TOUPPER "${CMAKE_BUILD_TYPE}" VT_BT)
+target_compile_definitions(vt_bench PRIVATE VT_BENCH_COMMIT="${VT_COMMIT}"
+  VT_BENCH_FLAGS="${CMAKE_BUILD_TYPE} ${CMAKE_C_FLAGS_${VT_BT}} -ffp-contract=off")

@@ -267,17 +267,23 @@ static void run_case(const char *name, const int32_t *xy, size_t n, int brute_ci
     r = vt_delaunay_insert_batch(dt, n, xy, ids, &ndup);
     CHECK(r == VT_OK, "%s: batch: %s (%s)", name, vt_strerror(r), vt_delaunay_errmsg(dt));
     CHECK(ndup == n - nd, "%s: %zu duplicates reported, %zu expected", name, ndup, n - nd);
-    /* ids: merged points map to the site at their position */
-    for (i = 0; i < n; i++) {
-        int32_t x, y;
-        vt_delaunay_site(dt, ids[i], &x, &y);
-        CHECK(x == xy[2 * i] && y == xy[2 * i + 1], "%s: id of point %zu is wrong", name, i);
-        if (i > 0 && ids[i] > ids[i - 1] + 1) {
-            size_t k;
-            int seen = 0;
-            for (k = 0; k < i; k++) seen |= ids[k] == ids[i] - 1;
-            CHECK(seen, "%s: ids are not consecutive in input order", name);
+    /* ids: every input point maps to the site at its position, and the ids used are
+     * exactly 0..distinct-1 */
+    {
+        unsigned char *used = calloc(nd + 1, 1);
+        size_t nused = 0;
+        for (i = 0; i < n; i++) {
+            int32_t x = -1, y = -1;
+            CHECK(ids[i] < nd, "%s: id %lu out of range", name, (unsigned long)ids[i]);
+            if (ids[i] >= nd)
+                continue;
+            vt_delaunay_site(dt, ids[i], &x, &y);
+            CHECK(x == xy[2 * i] && y == xy[2 * i + 1], "%s: id of point %zu is wrong", name, i);
+            nused += !used[ids[i]];
+            used[ids[i]] = 1;
         }
+        CHECK(nused == nd, "%s: %zu ids used for %zu distinct points", name, nused, nd);
+        free(used);
     }
     verify(dt, distinct, nd, name, brute_circle, nqueries, 99);
     c0 = canonical_tris(dt, &nt0);
@@ -404,7 +410,7 @@ static void test_alloc_failures(void)
     gen_uniform(xy, 3000, 1 << 20, 5);
     for (k = 0; k < 200 && !succeeded; k++) {
         struct failing f = {k};
-        struct vt_allocator al = {fail_alloc, fail_free, &f};
+        struct vt_allocator al = {fail_alloc, fail_free, &f, NULL};
         vt_delaunay *dt = NULL;
         size_t i;
         int r = vt_delaunay_create(0, &al, &dt), ok = 1;

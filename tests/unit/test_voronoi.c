@@ -1,1 +1,195 @@
-int main(void){return 0;}
+/*
+ * test_voronoi.c - clipped Voronoi tiles against a brute-force construction (hull
+ * polygon clipped by the bisectors of every other site), tile areas summing to the
+ * hull area, known grid tile areas, and ownership of tile centroids.
+ */
+#include "voroterra/delaunay.h"
+#include "voroterra/voronoi.h"
+#include "test_util.h"
+
+/* Keep the part of polygon p (n vertices) with a*x + b*y <= c. */
+static size_t ref_clip(const double *p, size_t n, double a, double b, double c, double *out)
+{
+    size_t i, k = 0;
+    for (i = 0; i < n; i++) {
+        const double *u = p + 2 * i, *v = p + 2 * ((i + 1) % n);
+        double fu = a * u[0] + b * u[1] - c, fv = a * v[0] + b * v[1] - c;
+        if (fu <= 0)
+            out[2 * k] = u[0], out[2 * k + 1] = u[1], k++;
+        if (fu * fv < 0) {
+            double t = fu / (fu - fv);
+            out[2 * k] = u[0] + t * (v[0] - u[0]);
+            out[2 * k + 1] = u[1] + t * (v[1] - u[1]);
+            k++;
+        }
+    }
+    return k;
+}
+
+static double poly_area(const double *p, size_t n)
+{
+    double a = 0;
+    size_t i;
+    for (i = 0; i < n; i++)
+        a += p[2 * i] * p[2 * ((i + 1) % n) + 1] - p[2 * ((i + 1) % n)] * p[2 * i + 1];
+    return 0.5 * a;
+}
+
+static void run_case(const char *name, const int32_t *xy, size_t n, int brute)
+{
+    vt_delaunay *dt;
+    vt_voronoi *vor;
+    size_t i, nh, nverts, cap = 4096;
+    uint32_t *hull;
+    double *hp, *buf = malloc(2 * cap * sizeof *buf), *b1, *b2, sum = 0, hull_area, maxerr = 0;
+    int r;
+
+    vt_delaunay_create(0, NULL, &dt);
+    CHECK(vt_delaunay_insert_batch(dt, n, xy, NULL, NULL) == VT_OK, "%s: batch", name);
+    n = vt_delaunay_site_count(dt);
+    r = vt_voronoi_create(dt, NULL, &vor);
+    CHECK(r == VT_OK, "%s: voronoi create: %s", name, vt_strerror(r));
+    vt_delaunay_hull(dt, NULL, 0, &nh);
+    hull = malloc(nh * sizeof *hull);
+    vt_delaunay_hull(dt, hull, nh, &nh);
+    hp = malloc(2 * nh * sizeof *hp);
+    for (i = 0; i < nh; i++) {
+        int32_t x, y;
+        vt_delaunay_site(dt, hull[i], &x, &y);
+        hp[2 * i] = x, hp[2 * i + 1] = y;
+    }
+    hull_area = poly_area(hp, nh);
+    CHECK(fabs(hull_area - vt_voronoi_hull_area(vor)) <= 1e-12 * hull_area,
+          "%s: hull area %.17g vs %.17g", name, vt_voronoi_hull_area(vor), hull_area);
+    b1 = malloc(2 * (nh + 8 * n + 16) * sizeof *b1);
+    b2 = malloc(2 * (nh + 8 * n + 16) * sizeof *b2);
+
+    for (i = 0; i < n; i++) {
+        double area, cx = 0, cy = 0, ca = 0;
+        size_t k;
+        uint32_t owner;
+        r = vt_voronoi_cell(vor, (uint32_t)i, buf, cap, &nverts, &area);
+        CHECK(r == VT_OK, "%s: cell %zu: %s", name, i, vt_strerror(r));
+        CHECK(area >= 0, "%s: negative tile area %g", name, area);
+        CHECK(fabs(poly_area(buf, nverts) - area) <= 1e-9 * hull_area, "%s: area mismatch", name);
+        sum += area;
+        /* the centroid of a tile of positive area is owned by the tile's site */
+        for (k = 0; k < nverts; k++) {
+            const double *p = buf + 2 * k, *q = buf + 2 * ((k + 1) % nverts);
+            double c = p[0] * q[1] - q[0] * p[1];
+            ca += c, cx += (p[0] + q[0]) * c, cy += (p[1] + q[1]) * c;
+        }
+        if (area > 1e-6 * hull_area / (double)n) {
+            int32_t sx, sy, ox, oy;
+            cx /= 3 * ca, cy /= 3 * ca;
+            CHECK(vt_voronoi_owner(dt, cx, cy, (uint32_t)i, &owner) == VT_OK, "%s: owner", name);
+            vt_delaunay_site(dt, (uint32_t)i, &sx, &sy);
+            vt_delaunay_site(dt, owner, &ox, &oy);
+            /* an equidistant owner is possible only on a tile boundary */
+            CHECK(owner == i || (double)(ox - cx) * (ox - cx) + (oy - cy) * (oy - cy) ==
+                                    (double)(sx - cx) * (sx - cx) + (sy - cy) * (sy - cy),
+                  "%s: centroid of tile %zu owned by %lu", name, i, (unsigned long)owner);
+        }
+        if (brute) {
+            /* hull clipped by the bisector with every other site */
+            size_t m = nh, j;
+            int32_t sx, sy;
+            double *src = b1, *dst = b2, *t;
+            vt_delaunay_site(dt, (uint32_t)i, &sx, &sy);
+            for (j = 0; j < nh; j++) /* in the frame of site i */
+                src[2 * j] = hp[2 * j] - sx, src[2 * j + 1] = hp[2 * j + 1] - sy;
+            for (j = 0; j < n && m; j++) {
+                int32_t ux, uy;
+                double dx, dy;
+                if (j == i)
+                    continue;
+                vt_delaunay_site(dt, (uint32_t)j, &ux, &uy);
+                dx = (double)ux - sx, dy = (double)uy - sy;
+                /* keep x.d <= |d|^2/2 */
+                m = ref_clip(src, m, dx, dy, 0.5 * (dx * dx + dy * dy), dst);
+                t = src, src = dst, dst = t;
+            }
+            {
+                double ra = poly_area(src, m), err = fabs(ra - area);
+                if (err > maxerr)
+                    maxerr = err;
+                CHECK(err <= 1e-9 * hull_area, "%s: tile %zu area %.17g, brute force %.17g", name,
+                      i, area, ra);
+            }
+        }
+    }
+    CHECK(fabs(sum - hull_area) <= 1e-9 * hull_area, "%s: tiles sum to %.17g, hull %.17g", name,
+          sum, hull_area);
+    printf("%s: n=%zu hull=%zu area=%g sum rel err %.3g brute max err %.3g\n", name, n, nh,
+           hull_area, fabs(sum - hull_area) / hull_area, maxerr);
+    free(hull), free(hp), free(buf), free(b1), free(b2);
+    vt_voronoi_destroy(vor);
+    vt_delaunay_destroy(dt);
+}
+
+static void test_grid_areas(void)
+{
+    static int32_t xy[2 * 50 * 40];
+    vt_delaunay *dt;
+    vt_voronoi *vor;
+    size_t n = gen_grid(xy, 50, 40, 3), i;
+    vt_delaunay_create(0, NULL, &dt);
+    vt_delaunay_insert_batch(dt, n, xy, NULL, NULL);
+    vt_voronoi_create(dt, NULL, &vor);
+    for (i = 0; i < n; i++) {
+        double area, expect = 9.0;
+        size_t nv;
+        int32_t x = xy[2 * i], y = xy[2 * i + 1];
+        int edge = (x == 0 || x == 49 * 3) + (y == 0 || y == 39 * 3);
+        vt_voronoi_cell(vor, (uint32_t)i, NULL, 0, &nv, &area);
+        if (edge == 1)
+            expect = 4.5;
+        if (edge == 2)
+            expect = 2.25;
+        CHECK(fabs(area - expect) <= 1e-12, "grid tile (%d,%d) area %.17g, expected %g", x, y,
+              area, expect);
+    }
+    vt_voronoi_destroy(vor);
+    vt_delaunay_destroy(dt);
+}
+
+int main(void)
+{
+    int32_t *xy = malloc(2 * 100000 * sizeof *xy);
+    size_t n;
+    vt_delaunay *dt;
+    vt_voronoi *vor;
+
+    vt_delaunay_create(0, NULL, &dt);
+    CHECK(vt_voronoi_create(dt, NULL, &vor) == VT_E_DEGENERATE, "voronoi of empty set");
+    CHECK(vt_voronoi_create(NULL, NULL, &vor) == VT_E_INVALID, "voronoi of NULL");
+    vt_voronoi_destroy(NULL);
+    vt_delaunay_destroy(dt);
+
+    test_grid_areas();
+    n = gen_uniform(xy, 1500, 1 << 20, 21);
+    run_case("uniform", xy, n, 1);
+    n = gen_uniform(xy, 60000, VT_COORD_MAX, 22);
+    run_case("uniform-large", xy, n, 0);
+    n = gen_clustered(xy, 1500, 1 << 16, 23);
+    run_case("clustered", xy, n, 1);
+    n = gen_grid(xy, 30, 40, 1);
+    run_case("grid", xy, n, 1);
+    n = gen_grid(xy, 300, 300, 1);
+    run_case("grid-300", xy, n, 0);
+    n = gen_cocircular(xy, 400);
+    run_case("cocircular", xy, n, 1);
+    xy[2 * n] = 40000, xy[2 * n + 1] = 40000;
+    run_case("cocircular-plus-centre", xy, n + 1, 1);
+    {
+        size_t i, m = 500; /* collinear hull sides */
+        for (i = 0; i < m; i++)
+            xy[2 * i] = (int32_t)i, xy[2 * i + 1] = 0;
+        for (i = 0; i < m; i++)
+            xy[2 * (m + i)] = 0, xy[2 * (m + i) + 1] = (int32_t)(i + 1);
+        xy[4 * m] = 300, xy[4 * m + 1] = 300;
+        run_case("collinear-hull", xy, 2 * m + 1, 1);
+    }
+    free(xy);
+    return t_report("test_voronoi");
+}

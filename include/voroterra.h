@@ -1,0 +1,9 @@
+/* voroterra.h - umbrella header: the whole public API. */
+#ifndef VOROTERRA_H
+#define VOROTERRA_H
+
+#include "voroterra/status.h"
+#include "voroterra/delaunay.h"
+#include "voroterra/voronoi.h"
+
+#endif

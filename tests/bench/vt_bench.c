@@ -1,0 +1,318 @@
+/*
+ * vt_bench.c - the benchmark driver, build/bin/vt-bench (never run by ctest).
+ *
+ *   vt-bench delaunay [--reps N] [--n N] [--grid W] [--case NAME]
+ *
+ * Prints one JSON line per case: {"bench","case","n","seconds" (median),
+ * "min_seconds","runs","peak_rss_mb","struct_bytes_per_site", ...}, preceded by a
+ * "meta" line with machine, compiler, flags and commit.  Every repetition runs in a
+ * fresh child process so that peak_rss_mb is that repetition's own high-water mark
+ * (it includes the input arrays the case needs).  Inputs are pure functions of
+ * (case, n, seed).
+ */
+#define _GNU_SOURCE
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <sys/utsname.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "voroterra.h"
+
+#ifndef VT_BENCH_COMMIT
+#define VT_BENCH_COMMIT "unknown"
+#endif
+#ifndef VT_BENCH_FLAGS
+#define VT_BENCH_FLAGS "unknown"
+#endif
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static uint64_t splitmix(uint64_t *s)
+{
+    uint64_t z = (*s += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+}
+
+struct result {
+    double seconds;
+    long maxrss_kb;
+    double struct_bytes;
+    int status;
+};
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* ---- delaunay cases ----------------------------------------------------------------- */
+
+struct dcase {
+    const char *name;
+    size_t n;
+    int32_t *xy;      /* [2n] */
+    uint32_t *hint;   /* [n] for the incremental case */
+    int incremental;
+};
+
+static int run_delaunay(const struct dcase *c, struct result *res)
+{
+    vt_delaunay *dt;
+    double t0, t1;
+    size_t i;
+    int r = vt_delaunay_create(c->n, NULL, &dt);
+    if (r != VT_OK)
+        return r;
+    t0 = now();
+    if (c->incremental) {
+        for (i = 0; i < c->n && r == VT_OK; i++)
+            r = vt_delaunay_insert(dt, c->xy[2 * i], c->xy[2 * i + 1], c->hint[i], NULL);
+    } else {
+        r = vt_delaunay_insert_batch(dt, c->n, c->xy, NULL, NULL);
+    }
+    t1 = now();
+    res->seconds = t1 - t0;
+    res->struct_bytes = (double)vt_delaunay_memory(dt) / (double)c->n;
+    if (r == VT_OK && vt_delaunay_triangle_count(dt) + 2 < c->n)
+        r = VT_E_CHECK;
+    vt_delaunay_destroy(dt);
+    return r;
+}
+
+/* Hints for the encoder's access pattern: the nearest current site of each point at
+ * the time it is inserted.  Found once, untimed, with a coarse bucket grid giving a
+ * nearby site as the start of an exact nearest-site query. */
+static int compute_hints(struct dcase *c, int32_t extent)
+{
+    const int G = 1024;
+    uint32_t *bucket = malloc((size_t)G * G * sizeof *bucket);
+    vt_delaunay *dt;
+    size_t i;
+    int r;
+    if (!bucket)
+        return VT_E_NOMEM;
+    for (i = 0; i < (size_t)G * G; i++)
+        bucket[i] = VT_NO_SITE;
+    r = vt_delaunay_create(c->n, NULL, &dt);
+    for (i = 0; i < c->n && r == VT_OK; i++) {
+        int32_t x = c->xy[2 * i], y = c->xy[2 * i + 1];
+        int bx = (int)((int64_t)x * G / ((int64_t)extent + 1));
+        int by = (int)((int64_t)y * G / ((int64_t)extent + 1));
+        uint32_t start = VT_NO_SITE, id;
+        int rad;
+        for (rad = 0; rad < G && start == VT_NO_SITE; rad++) {
+            int dx, dy;
+            for (dy = -rad; dy <= rad && start == VT_NO_SITE; dy++)
+                for (dx = -rad; dx <= rad && start == VT_NO_SITE; dx++) {
+                    int X = bx + dx, Y = by + dy;
+                    if ((dx == -rad || dx == rad || dy == -rad || dy == rad) && X >= 0 &&
+                        Y >= 0 && X < G && Y < G)
+                        start = bucket[(size_t)Y * G + X];
+                }
+        }
+        c->hint[i] = VT_NO_SITE;
+        if (vt_delaunay_is_2d(dt) && start != VT_NO_SITE)
+            vt_delaunay_nearest(dt, x, y, start, &c->hint[i]);
+        else
+            c->hint[i] = start;
+        r = vt_delaunay_insert(dt, x, y, c->hint[i], &id);
+        bucket[(size_t)by * G + bx] = id;
+    }
+    vt_delaunay_destroy(dt);
+    free(bucket);
+    return r;
+}
+
+/* Run `reps` repetitions, each in a child process; print one JSON line. */
+static int measure(const char *bench, const struct dcase *c, int reps)
+{
+    double secs[64];
+    long rss = 0;
+    double sb = 0;
+    int k, nok = 0;
+    if (reps > 64)
+        reps = 64;
+    for (k = 0; k < reps; k++) {
+        int fd[2];
+        pid_t pid;
+        struct result res;
+        memset(&res, 0, sizeof res);
+        if (pipe(fd) != 0)
+            return 1;
+        fflush(stdout);
+        pid = fork();
+        if (pid == 0) {
+            struct rusage ru;
+            close(fd[0]);
+            res.status = run_delaunay(c, &res);
+            getrusage(RUSAGE_SELF, &ru);
+            res.maxrss_kb = ru.ru_maxrss;
+            if (write(fd[1], &res, sizeof res) != (ssize_t)sizeof res)
+                _exit(3);
+            _exit(0);
+        }
+        close(fd[1]);
+        if (read(fd[0], &res, sizeof res) != (ssize_t)sizeof res)
+            res.status = -100;
+        close(fd[0]);
+        waitpid(pid, NULL, 0);
+        if (res.status != VT_OK) {
+            fprintf(stderr, "vt-bench: case %s failed: %s\n", c->name, vt_strerror(res.status));
+            return 1;
+        }
+        secs[nok++] = res.seconds;
+        if (res.maxrss_kb > rss)
+            rss = res.maxrss_kb;
+        sb = res.struct_bytes;
+    }
+    {
+        double sorted[64];
+        int i;
+        memcpy(sorted, secs, (size_t)nok * sizeof *secs);
+        qsort(sorted, (size_t)nok, sizeof *sorted, cmp_double);
+        printf("{\"bench\":\"%s\",\"case\":\"%s\",\"n\":%zu,\"seconds\":%.4f,\"min_seconds\":%.4f,"
+               "\"peak_rss_mb\":%.1f,\"peak_rss_bytes_per_site\":%.1f,"
+               "\"struct_bytes_per_site\":%.1f,\"reps\":%d,\"runs\":[",
+               bench, c->name, c->n, sorted[nok / 2], sorted[0], (double)rss / 1024.0,
+               (double)rss * 1024.0 / (double)c->n, sb, nok);
+        for (i = 0; i < nok; i++)
+            printf("%s%.4f", i ? "," : "", secs[i]);
+        printf("]}\n");
+    }
+    return 0;
+}
+
+static void print_meta(void)
+{
+    struct utsname u;
+    char model[256] = "unknown";
+    FILE *f = fopen("/proc/cpuinfo", "r");
+    if (f) {
+        char line[512];
+        while (fgets(line, sizeof line, f))
+            if (strncmp(line, "model name", 10) == 0) {
+                char *p = strchr(line, ':');
+                if (p) {
+                    snprintf(model, sizeof model, "%s", p + 2);
+                    model[strcspn(model, "\n")] = 0;
+                }
+                break;
+            }
+        fclose(f);
+    }
+    uname(&u);
+    printf("{\"bench\":\"meta\",\"cpu\":\"%s\",\"cores\":%ld,\"kernel\":\"%s %s\","
+           "\"compiler\":\"%s\",\"flags\":\"%s\",\"commit\":\"%s\",\"version\":\"%s\"}\n",
+           model, sysconf(_SC_NPROCESSORS_ONLN), u.sysname, u.release,
+#ifdef __clang__
+           "clang " __clang_version__,
+#elif defined(__GNUC__)
+           "gcc " __VERSION__,
+#else
+           "unknown",
+#endif
+           VT_BENCH_FLAGS, VT_BENCH_COMMIT, vt_version_string());
+}
+
+static int bench_delaunay(int argc, char **argv)
+{
+    size_t n = 1000000, gw = 1000, i;
+    int reps = 5, a;
+    const char *only = NULL;
+    struct dcase c;
+    uint64_t seed = 1;
+    const int32_t extent = VT_COORD_MAX;
+    int rc = 0;
+
+    for (a = 0; a < argc; a++) {
+        if (!strcmp(argv[a], "--reps") && a + 1 < argc)
+            reps = atoi(argv[++a]);
+        else if (!strcmp(argv[a], "--n") && a + 1 < argc)
+            n = (size_t)strtoull(argv[++a], NULL, 10);
+        else if (!strcmp(argv[a], "--grid") && a + 1 < argc)
+            gw = (size_t)strtoull(argv[++a], NULL, 10);
+        else if (!strcmp(argv[a], "--case") && a + 1 < argc)
+            only = argv[++a];
+        else {
+            fprintf(stderr, "vt-bench delaunay: unknown option '%s'\n", argv[a]);
+            return 1;
+        }
+    }
+    if (reps < 3) {
+        fprintf(stderr, "vt-bench: --reps must be at least 3 (medians)\n");
+        return 1;
+    }
+    memset(&c, 0, sizeof c);
+    c.xy = malloc(2 * (n > gw * gw ? n : gw * gw) * sizeof *c.xy);
+    c.hint = malloc(n * sizeof *c.hint);
+    if (!c.xy || !c.hint)
+        return 2;
+
+    /* uniform random points on the full 30-bit lattice */
+    for (i = 0; i < n; i++) {
+        c.xy[2 * i] = (int32_t)(splitmix(&seed) % ((uint64_t)extent + 1));
+        c.xy[2 * i + 1] = (int32_t)(splitmix(&seed) % ((uint64_t)extent + 1));
+    }
+    c.n = n;
+    if (!only || !strcmp(only, "random-batch")) {
+        c.name = "random-batch";
+        rc |= measure("delaunay", &c, reps);
+    }
+    if (!only || !strcmp(only, "random-incremental-hint")) {
+        c.name = "random-incremental-hint";
+        c.incremental = 1;
+        if (compute_hints(&c, extent) != VT_OK)
+            return 2;
+        rc |= measure("delaunay", &c, reps);
+        c.incremental = 0;
+    }
+    if (!only || !strcmp(only, "grid-batch")) {
+        size_t r, k = 0;
+        for (r = 0; r < gw; r++)
+            for (i = 0; i < gw; i++) {
+                c.xy[2 * k] = (int32_t)i, c.xy[2 * k + 1] = (int32_t)r;
+                k++;
+            }
+        c.n = k;
+        c.name = "grid-batch";
+        rc |= measure("delaunay", &c, reps);
+    }
+    free(c.xy);
+    free(c.hint);
+    return rc;
+}
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: vt-bench BENCH [options]\n"
+               "  delaunay [--reps N] [--n N] [--grid W] [--case random-batch|random-incremental-hint|grid-batch]\n"
+               "One JSON line per case (median and min of N >= 3 runs, each in its own process).\n");
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
+        usage(argc < 2 ? stderr : stdout);
+        return argc < 2 ? 1 : 0;
+    }
+    if (!strcmp(argv[1], "delaunay")) {
+        print_meta();
+        return bench_delaunay(argc - 2, argv + 2);
+    }
+    fprintf(stderr, "vt-bench: unknown benchmark '%s'\n", argv[1]);
+    usage(stderr);
+    return 1;
+}
