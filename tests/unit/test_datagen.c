@@ -393,7 +393,7 @@ static void test_caldera(void)
     g2 = malloc(n * sizeof *g2);
     CHECK(g2 != NULL && vt_datagen_default_grid(g2) == VT_OK && memcmp(g, g2, n * 4) == 0,
           "default_grid == default_input");
-    check_hash("default input 336x459", hash_floats(g, n), UINT64_C(0));
+    check_hash("default input 336x459", hash_floats(g, n), UINT64_C(0x4cfbd823b2c7ad39));
     for (k = 0; k < n; k++)
         if (g[k] > 2100)
             above++;
@@ -456,7 +456,7 @@ static void test_holes(void)
     CHECK(vt_datagen_holes(g, w, h, 1.5, 0.0, 1, NULL) == VT_E_INVALID, "holes: fraction > 1");
     vt_datagen_grid(&f, w, h, g);
     vt_datagen_holes(g, w, h, 0.1, 0.0, 3, NULL);
-    check_hash("holes 0.1 in franke 120x90", hash_floats(g, n), UINT64_C(0));
+    check_hash("holes 0.1 in franke 120x90", hash_floats(g, n), UINT64_C(0x42ba47ff509fce68));
     free(g);
     free(g2);
 }
@@ -490,6 +490,12 @@ static size_t distinct_xy(const double *xyz, size_t n)
 
 static void test_points(void)
 {
+    static const uint64_t sampling_want[VT_DATAGEN_SAMPLING_COUNT] = {
+        UINT64_C(0xcb750852f58eaa62), /* uniform */
+        UINT64_C(0xc984f382d74bf3e1), /* poisson */
+        UINT64_C(0x696f8ad5c9ac9f57), /* clustered */
+        UINT64_C(0x119f8bf832ec71d2), /* scanlines */
+    };
     static const double boxes[][4] = {
         {0, 0, 1, 1}, {-3.5, 10, 2, 11}, {1e9, 1e9, 1e9 + 1000, 1e9 + 250}, {0, 0, 1e-9, 2e-9}};
     struct vt_datagen_field f;
@@ -532,7 +538,7 @@ static void test_points(void)
             if (bi == 1) {
                 char what[64];
                 snprintf(what, sizeof what, "%s points, 3000 in box 1", name);
-                check_hash(what, hash_doubles(a, 3 * n), UINT64_C(0));
+                check_hash(what, hash_doubles(a, 3 * n), sampling_want[s]);
             }
         }
 
@@ -575,7 +581,8 @@ static void test_points(void)
         d = distinct_xy(a, n);
         CHECK(d <= n - ndup && d >= n - ndup - 5, "duplicates: %zu distinct of %zu, expected %zu",
               d, n, n - ndup);
-        check_hash("uniform points with 10% duplicates", hash_doubles(a, 3 * n), UINT64_C(0));
+        check_hash("uniform points with 10% duplicates", hash_doubles(a, 3 * n),
+                   UINT64_C(0x93859a16ac634be7));
 
         pp.duplicate_fraction = 0.0;
         pp.collinear_fraction = 0.2;
@@ -597,7 +604,8 @@ static void test_points(void)
         }
         CHECK(runs == (size_t)(0.2 * n + 9) / 10, "collinear: %zu runs of 10, expected %zu", runs,
               (size_t)(0.2 * n + 9) / 10);
-        check_hash("uniform points with 20% collinear runs", hash_doubles(a, 3 * n), UINT64_C(0));
+        check_hash("uniform points with 20% collinear runs", hash_doubles(a, 3 * n),
+                   UINT64_C(0x50d5a95e75a636f6));
         for (k = 0; k < n; k++)
             if (!(a[3 * k] >= -20 && a[3 * k] <= 30 && a[3 * k + 1] >= 0 && a[3 * k + 1] <= 1))
                 break;
@@ -634,8 +642,13 @@ static void test_points(void)
 static void test_field_hashes(void)
 {
     static const uint64_t want[VT_DATAGEN_KIND_COUNT] = {
-        UINT64_C(0), UINT64_C(0), UINT64_C(0), UINT64_C(0),
-        UINT64_C(0), UINT64_C(0), UINT64_C(0),
+        UINT64_C(0x3125772fee3e9e68), /* plane */
+        UINT64_C(0xe10421c50ef94155), /* step */
+        UINT64_C(0x1d279ffe675da64b), /* franke */
+        UINT64_C(0x5034025a7041b58e), /* fbm */
+        UINT64_C(0xee9d350391dd863e), /* ridged */
+        UINT64_C(0x004f2308db448157), /* diamond-square */
+        UINT64_C(0xe14fb1198b11b4ab), /* caldera */
     };
     const uint32_t w = 97, h = 71;
     float *g = malloc((size_t)w * h * sizeof *g), *g2 = malloc((size_t)w * h * sizeof *g2);

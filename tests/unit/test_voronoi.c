@@ -139,8 +139,10 @@ static void test_grid_areas(void)
     for (i = 0; i < n; i++) {
         double area, expect = 9.0;
         size_t nv;
-        int32_t x = xy[2 * i], y = xy[2 * i + 1];
-        int edge = (x == 0 || x == 49 * 3) + (y == 0 || y == 39 * 3);
+        int32_t x, y;
+        int edge;
+        vt_delaunay_site(dt, (uint32_t)i, &x, &y);
+        edge = (x == 0 || x == 49 * 3) + (y == 0 || y == 39 * 3);
         vt_voronoi_cell(vor, (uint32_t)i, NULL, 0, &nv, &area);
         if (edge == 1)
             expect = 4.5;
