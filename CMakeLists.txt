@@ -39,9 +39,7 @@ if(VT_BUILD_TESTS)
 endif()
 
 add_subdirectory(src)
-if(EXISTS ${PROJECT_SOURCE_DIR}/data-gen/CMakeLists.txt)
-  add_subdirectory(data-gen)
-endif()
+add_subdirectory(data-gen)
 
 if(VT_BUILD_TESTS)
   add_subdirectory(tests)

@@ -29,19 +29,19 @@ extern "C" {
 
 enum vt_status {
     VT_OK = 0,
-    VT_E_NOMEM = -1,        /* an allocation failed */
-    VT_E_INVALID = -2,      /* an argument is invalid (NULL, out of its documented bounds) */
-    VT_E_RANGE = -3,        /* a coordinate lies outside the accepted lattice range */
-    VT_E_NONFINITE = -4,    /* a coordinate or value is NaN or infinite */
-    VT_E_DUPLICATE = -5,    /* the point is already a site */
-    VT_E_DEGENERATE = -6,   /* fewer than 3 non-collinear sites: no 2-D triangulation yet */
-    VT_E_OUTSIDE = -7,      /* the query point lies outside the convex hull of the sites */
-    VT_E_CORRUPT = -8,      /* malformed or damaged input stream */
-    VT_E_UNSUPPORTED = -9,  /* a feature this build or format version does not support */
+    VT_E_NOMEM = -1,          /* an allocation failed */
+    VT_E_INVALID = -2,        /* an argument is invalid (NULL, out of its documented bounds) */
+    VT_E_RANGE = -3,          /* a coordinate lies outside the accepted lattice range */
+    VT_E_NONFINITE = -4,      /* a coordinate or value is NaN or infinite */
+    VT_E_DUPLICATE = -5,      /* the point is already a site */
+    VT_E_DEGENERATE = -6,     /* fewer than 3 non-collinear sites: no 2-D triangulation yet */
+    VT_E_OUTSIDE = -7,        /* the query point lies outside the convex hull of the sites */
+    VT_E_CORRUPT = -8,        /* malformed or damaged input stream */
+    VT_E_UNSUPPORTED = -9,    /* a feature this build or format version does not support */
     VT_E_DST_TOO_SMALL = -10, /* the caller's output buffer is too small */
-    VT_E_IO = -11,          /* a file could not be read or written */
-    VT_E_CHECK = -12,       /* a self-check found a broken invariant */
-    VT_E_NOT_FOUND = -13    /* the requested item (site, level, ...) does not exist */
+    VT_E_IO = -11,            /* a file could not be read or written */
+    VT_E_CHECK = -12,         /* a self-check found a broken invariant */
+    VT_E_NOT_FOUND = -13      /* the requested item (site, level, ...) does not exist */
 };
 
 /* Static, lowercase description of a status code; never NULL, never to be freed.

@@ -46,8 +46,8 @@ VT_API void vt_voronoi_destroy(vt_voronoi *vor);
  * @return VT_OK, VT_E_DST_TOO_SMALL (area and nverts still set), VT_E_NOT_FOUND,
  *         VT_E_NOMEM.  Not thread-safe per handle (it uses the handle's scratch).
  */
-VT_API int vt_voronoi_cell(vt_voronoi *vor, uint32_t site, double *xy, size_t cap,
-                           size_t *nverts, double *area);
+VT_API int vt_voronoi_cell(vt_voronoi *vor, uint32_t site, double *xy, size_t cap, size_t *nverts,
+                           double *area);
 
 /* Area of the convex hull of the sites (exact, then rounded to double). */
 VT_API double vt_voronoi_hull_area(const vt_voronoi *vor);

@@ -26,5 +26,11 @@ const char *vt_strerror(int status)
 #define VT_VERSION_STRING_ "0.1.0"
 #endif
 
-unsigned vt_version_number(void) { return VT_VERSION_NUMBER; }
-const char *vt_version_string(void) { return VT_VERSION_STRING_; }
+unsigned vt_version_number(void)
+{
+    return VT_VERSION_NUMBER;
+}
+const char *vt_version_string(void)
+{
+    return VT_VERSION_STRING_;
+}

@@ -38,7 +38,6 @@ static void set_err(vt_delaunay *dt, const char *fmt, ...)
     va_end(ap);
 }
 
-
 /* ---- creation ----------------------------------------------------------------- */
 
 static int reserve_tris(vt_delaunay *dt, size_t extra);
@@ -119,7 +118,7 @@ static int reserve_pts(vt_delaunay *dt, size_t n)
     return r;
 }
 
-static inline struct vt__pt P(const vt_delaunay *dt, uint32_t v)
+static inline struct vt__pt site_pt(const vt_delaunay *dt, uint32_t v)
 {
     return dt->pts[v];
 }
@@ -201,7 +200,7 @@ static int32_t locate_i(const vt_delaunay *dt, struct vt__pt p, int32_t t, uint3
             int32_t e = 4 * t + j;
             if (e == came)
                 continue;
-            if (vt__orient2d_i(P(dt, v[j]), P(dt, v[(j + 1) % 3]), p) < 0) {
+            if (vt__orient2d_i(site_pt(dt, v[j]), site_pt(dt, v[(j + 1) % 3]), p) < 0) {
                 next = vt__twin(dt, e);
                 break;
             }
@@ -209,7 +208,7 @@ static int32_t locate_i(const vt_delaunay *dt, struct vt__pt p, int32_t t, uint3
         if (next < 0) {
             int j;
             for (j = 0; j < 3; j++)
-                if (vt__pt_eq(P(dt, v[j]), p))
+                if (vt__pt_eq(site_pt(dt, v[j]), p))
                     *dup = v[j];
             return t;
         }
@@ -243,7 +242,7 @@ int32_t vt__locate_q(const vt_delaunay *dt, double qx, double qy, int32_t t)
             int32_t e = 4 * t + j;
             if (e == came)
                 continue;
-            if (vt__orient2d_q(P(dt, v[j]), P(dt, v[(j + 1) % 3]), qx, qy) < 0) {
+            if (vt__orient2d_q(site_pt(dt, v[j]), site_pt(dt, v[(j + 1) % 3]), qx, qy) < 0) {
                 next = vt__twin(dt, e);
                 break;
             }
@@ -275,10 +274,10 @@ static int in_conflict(const vt_delaunay *dt, int32_t t, struct vt__pt p)
     const uint32_t *v = dt->tri[t].v;
     int k, o;
     if (v[0] != VT__INF && v[1] != VT__INF && v[2] != VT__INF)
-        return vt__incircle_sos(P(dt, v[0]), P(dt, v[1]), P(dt, v[2]), p) > 0;
+        return vt__incircle_sos(site_pt(dt, v[0]), site_pt(dt, v[1]), site_pt(dt, v[2]), p) > 0;
     k = v[0] == VT__INF ? 0 : v[1] == VT__INF ? 1 : 2;
     {
-        struct vt__pt u = P(dt, v[(k + 1) % 3]), w = P(dt, v[(k + 2) % 3]);
+        struct vt__pt u = site_pt(dt, v[(k + 1) % 3]), w = site_pt(dt, v[(k + 2) % 3]);
         o = vt__orient2d_i(u, w, p);
         if (o != 0)
             return o > 0;
@@ -514,7 +513,7 @@ static int promote(vt_delaunay *dt, uint32_t id)
         }
         qsort(k, rest, sizeof *k, cmp_keyed);
     }
-    if (vt__orient2d_i(P(dt, a), P(dt, b), P(dt, c)) < 0) {
+    if (vt__orient2d_i(site_pt(dt, a), site_pt(dt, b), site_pt(dt, c)) < 0) {
         uint32_t t = a;
         a = b, b = t;
     }
@@ -544,7 +543,7 @@ static int pending_add(vt_delaunay *dt, uint32_t id, uint32_t *dup)
         return VT_E_DUPLICATE;
     }
     if (dt->npending >= 2 &&
-        vt__orient2d_i(P(dt, dt->pending[0]), P(dt, dt->pending[1]), p) != 0)
+        vt__orient2d_i(site_pt(dt, dt->pending[0]), site_pt(dt, dt->pending[1]), p) != 0)
         return promote(dt, id);
     r = vt__grow(&dt->al, (void **)&dt->pending, &dt->cap_pending, dt->npending + 1,
                  sizeof *dt->pending);
@@ -564,8 +563,8 @@ static int check_coord(vt_delaunay *dt, int32_t x, int32_t y, size_t index, int 
     if (x >= 0 && x <= VT__COORD_MAX && y >= 0 && y <= VT__COORD_MAX)
         return VT_OK;
     if (batch)
-        set_err(dt, "point %zu at (%ld, %ld) is outside the lattice [0, %ld]^2", index,
-                (long)x, (long)y, (long)VT__COORD_MAX);
+        set_err(dt, "point %zu at (%ld, %ld) is outside the lattice [0, %ld]^2", index, (long)x,
+                (long)y, (long)VT__COORD_MAX);
     else
         set_err(dt, "point (%ld, %ld) is outside the lattice [0, %ld]^2", (long)x, (long)y,
                 (long)VT__COORD_MAX);
@@ -608,8 +607,7 @@ int vt_delaunay_insert(vt_delaunay *dt, int32_t x, int32_t y, uint32_t hint, uin
         if (id)
             *id = nid;
     } else if (r == VT_E_DUPLICATE) {
-        set_err(dt, "point (%ld, %ld) is already site %lu", (long)x, (long)y,
-                (unsigned long)dup);
+        set_err(dt, "point (%ld, %ld) is already site %lu", (long)x, (long)y, (unsigned long)dup);
         if (id)
             *id = dup;
     }
@@ -685,10 +683,22 @@ out:
 
 /* ---- queries -------------------------------------------------------------------------- */
 
-size_t vt_delaunay_site_count(const vt_delaunay *dt) { return dt ? dt->npts : 0; }
-size_t vt_delaunay_triangle_count(const vt_delaunay *dt) { return dt ? dt->nfinite : 0; }
-bool vt_delaunay_is_2d(const vt_delaunay *dt) { return dt && dt->is2d; }
-const char *vt_delaunay_errmsg(const vt_delaunay *dt) { return dt ? dt->errmsg : ""; }
+size_t vt_delaunay_site_count(const vt_delaunay *dt)
+{
+    return dt ? dt->npts : 0;
+}
+size_t vt_delaunay_triangle_count(const vt_delaunay *dt)
+{
+    return dt ? dt->nfinite : 0;
+}
+bool vt_delaunay_is_2d(const vt_delaunay *dt)
+{
+    return dt && dt->is2d;
+}
+const char *vt_delaunay_errmsg(const vt_delaunay *dt)
+{
+    return dt ? dt->errmsg : "";
+}
 
 int vt_delaunay_site(const vt_delaunay *dt, uint32_t id, int32_t *x, int32_t *y)
 {
@@ -792,8 +802,8 @@ static int check_query(double *x, double *y)
     return VT_OK;
 }
 
-int vt_delaunay_locate(const vt_delaunay *dt, double x, double y, uint32_t hint,
-                       uint32_t tri[3], int *where)
+int vt_delaunay_locate(const vt_delaunay *dt, double x, double y, uint32_t hint, uint32_t tri[3],
+                       int *where)
 {
     int32_t t;
     int r, j, zeros = 0;
@@ -815,7 +825,7 @@ int vt_delaunay_locate(const vt_delaunay *dt, double x, double y, uint32_t hint,
     }
     memcpy(tri, dt->tri[t].v, 3 * sizeof *tri);
     for (j = 0; j < 3; j++)
-        zeros += vt__orient2d_q(P(dt, tri[j]), P(dt, tri[(j + 1) % 3]), x, y) == 0;
+        zeros += vt__orient2d_q(site_pt(dt, tri[j]), site_pt(dt, tri[(j + 1) % 3]), x, y) == 0;
     *where = zeros == 0 ? VT_LOC_INSIDE : zeros == 1 ? VT_LOC_EDGE : VT_LOC_VERTEX;
     return VT_OK;
 }
@@ -824,8 +834,8 @@ int vt_delaunay_locate(const vt_delaunay *dt, double x, double y, uint32_t hint,
  * lexicographically smaller? */
 static int owner_better(const vt_delaunay *dt, uint32_t w, uint32_t v, double qx, double qy)
 {
-    int c = vt__closer_q(P(dt, w), P(dt, v), qx, qy);
-    return c < 0 || (c == 0 && vt__pt_less(P(dt, w), P(dt, v)));
+    int c = vt__closer_q(site_pt(dt, w), site_pt(dt, v), qx, qy);
+    return c < 0 || (c == 0 && vt__pt_less(site_pt(dt, w), site_pt(dt, v)));
 }
 
 /*
@@ -857,8 +867,7 @@ uint32_t vt__nearest_from(const vt_delaunay *dt, double qx, double qy, uint32_t 
     return v;
 }
 
-int vt_delaunay_nearest(const vt_delaunay *dt, double x, double y, uint32_t hint,
-                        uint32_t *site)
+int vt_delaunay_nearest(const vt_delaunay *dt, double x, double y, uint32_t hint, uint32_t *site)
 {
     int32_t t;
     int r;
@@ -902,15 +911,16 @@ int vt_delaunay_check(vt_delaunay *dt)
             if (v[j] == VT__INF) {
                 ninfv++;
             } else if (v[j] >= dt->npts) {
-                set_err(dt, "triangle %zu references site %lu beyond %zu", t,
-                        (unsigned long)v[j], dt->npts);
+                set_err(dt, "triangle %zu references site %lu beyond %zu", t, (unsigned long)v[j],
+                        dt->npts);
                 return VT_E_CHECK;
             }
             if (f < 0 || (size_t)f >= 4 * dt->ntri || (f & 3) == 3 || vt__twin(dt, f) != e) {
                 set_err(dt, "half-edge %ld has a broken twin", (long)e);
                 return VT_E_CHECK;
             }
-            if (vt__org(dt, f) != vt__org(dt, vt__he_next(e)) || vt__org(dt, vt__he_next(f)) != v[j]) {
+            if (vt__org(dt, f) != vt__org(dt, vt__he_next(e)) ||
+                vt__org(dt, vt__he_next(f)) != v[j]) {
                 set_err(dt, "half-edge %ld and its twin disagree on endpoints", (long)e);
                 return VT_E_CHECK;
             }
@@ -924,7 +934,7 @@ int vt_delaunay_check(vt_delaunay *dt)
             continue;
         }
         nfin++;
-        if (vt__orient2d_i(P(dt, v[0]), P(dt, v[1]), P(dt, v[2])) <= 0) {
+        if (vt__orient2d_i(site_pt(dt, v[0]), site_pt(dt, v[1]), site_pt(dt, v[2])) <= 0) {
             set_err(dt, "triangle %zu (%lu %lu %lu) is not counter-clockwise", t,
                     (unsigned long)v[0], (unsigned long)v[1], (unsigned long)v[2]);
             return VT_E_CHECK;
@@ -936,7 +946,8 @@ int vt_delaunay_check(vt_delaunay *dt)
             uint32_t opp = vt__org(dt, vt__he_prev(f));
             if (opp == VT__INF)
                 continue;
-            if (vt__incircle_sos(P(dt, v[0]), P(dt, v[1]), P(dt, v[2]), P(dt, opp)) > 0) {
+            if (vt__incircle_sos(site_pt(dt, v[0]), site_pt(dt, v[1]), site_pt(dt, v[2]),
+                                 site_pt(dt, opp)) > 0) {
                 set_err(dt, "edge %lu-%lu of triangle %zu is not locally Delaunay",
                         (unsigned long)v[j], (unsigned long)v[(j + 1) % 3], t);
                 return VT_E_CHECK;
@@ -986,8 +997,9 @@ int vt_delaunay_check(vt_delaunay *dt)
                 return VT_E_CHECK;
             }
             {
-                int o = vt__orient2d_i(P(dt, w), P(dt, u), P(dt, u2));
-                if (o < 0 || (o == 0 && !strictly_between(P(dt, w), P(dt, u2), P(dt, u)))) {
+                int o = vt__orient2d_i(site_pt(dt, w), site_pt(dt, u), site_pt(dt, u2));
+                if (o < 0 || (o == 0 &&
+                              !strictly_between(site_pt(dt, w), site_pt(dt, u2), site_pt(dt, u)))) {
                     set_err(dt, "hull is not convex at site %lu", (unsigned long)u);
                     return VT_E_CHECK;
                 }
@@ -996,8 +1008,7 @@ int vt_delaunay_check(vt_delaunay *dt)
             c = n2;
         } while (c != t0 && h <= ninf);
         if (h != ninf) {
-            set_err(dt, "hull loop has %zu edges but there are %zu infinite triangles", h,
-                    ninf);
+            set_err(dt, "hull loop has %zu edges but there are %zu infinite triangles", h, ninf);
             return VT_E_CHECK;
         }
     }

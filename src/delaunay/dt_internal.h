@@ -52,15 +52,15 @@ struct vt_delaunay {
     int32_t *vedge;     /* [npts] outgoing half-edge or -1 */
     size_t npts, cap_pts, cap_vedge;
 
-    struct vt__tri *tri; /* [ntri] */
+    struct vt__tri *tri;  /* [ntri] */
     size_t ntri, cap_tri; /* ntri = slots in use */
-    size_t nfinite; /* live finite triangles */
-    int32_t last_tri; /* a live finite triangle: default start of walks */
+    size_t nfinite;       /* live finite triangles */
+    int32_t last_tri;     /* a live finite triangle: default start of walks */
 
     int is2d;
     uint32_t *pending; /* ids of sites waiting for a non-collinear triple */
     size_t npending, cap_pending;
-    uint32_t *phash; /* open-addressing set of pending ids keyed by position */
+    uint32_t *phash;  /* open-addressing set of pending ids keyed by position */
     size_t cap_phash; /* 0 or a power of two */
     int32_t hull_tri; /* an infinite triangle (start of hull traversals) */
 
@@ -75,9 +75,18 @@ struct vt_delaunay {
     char errmsg[160];
 };
 
-static inline int32_t vt__he_next(int32_t e) { return ((e & 3) == 2) ? e - 2 : e + 1; }
-static inline int32_t vt__he_prev(int32_t e) { return ((e & 3) == 0) ? e + 2 : e - 1; }
-static inline int32_t vt__tri_of(int32_t e) { return e >> 2; }
+static inline int32_t vt__he_next(int32_t e)
+{
+    return ((e & 3) == 2) ? e - 2 : e + 1;
+}
+static inline int32_t vt__he_prev(int32_t e)
+{
+    return ((e & 3) == 0) ? e + 2 : e - 1;
+}
+static inline int32_t vt__tri_of(int32_t e)
+{
+    return e >> 2;
+}
 /* Origin vertex and twin of half-edge e. */
 static inline uint32_t vt__org(const struct vt_delaunay *dt, int32_t e)
 {

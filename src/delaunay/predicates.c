@@ -63,8 +63,7 @@ int vt__incircle_i(struct vt__pt a, struct vt__pt b, struct vt__pt c, struct vt_
     double alift = adx * adx + ady * ady;
     double blift = bdx * bdx + bdy * bdy;
     double clift = cdx * cdx + cdy * cdy;
-    double det = alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) +
-                 clift * (adxbdy - bdxady);
+    double det = alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) + clift * (adxbdy - bdxady);
     double perm = (fabs(bdxcdy) + fabs(cdxbdy)) * alift + (fabs(cdxady) + fabs(adxcdy)) * blift +
                   (fabs(adxbdy) + fabs(bdxady)) * clift;
 
@@ -240,8 +239,7 @@ int vt__incircle_q(struct vt__pt a, struct vt__pt b, struct vt__pt c, double qx,
     double alift = adx * adx + ady * ady;
     double blift = bdx * bdx + bdy * bdy;
     double clift = cdx * cdx + cdy * cdy;
-    double det = alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) +
-                 clift * (adxbdy - bdxady);
+    double det = alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) + clift * (adxbdy - bdxady);
     double perm = (fabs(bdxcdy) + fabs(cdxbdy)) * alift + (fabs(cdxady) + fabs(adxcdy)) * blift +
                   (fabs(adxbdy) + fabs(bdxady)) * clift;
     double bound = ICC_ERRBOUND_A * perm;

@@ -46,8 +46,8 @@ struct vt__pt {
 /* Exact orientation of three lattice points: sign of the doubled signed area. */
 static inline int vt__orient2d_i(struct vt__pt a, struct vt__pt b, struct vt__pt c)
 {
-    int64_t det = ((int64_t)a.x - c.x) * ((int64_t)b.y - c.y) -
-                  ((int64_t)a.y - c.y) * ((int64_t)b.x - c.x);
+    int64_t det =
+        ((int64_t)a.x - c.x) * ((int64_t)b.y - c.y) - ((int64_t)a.y - c.y) * ((int64_t)b.x - c.x);
     return (det > 0) - (det < 0);
 }
 

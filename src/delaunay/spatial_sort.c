@@ -36,8 +36,7 @@ static uint32_t mix32(uint32_t x, uint32_t y)
     return (uint32_t)h;
 }
 
-int vt__spatial_sort(const struct vt_allocator *al, const int32_t *xy, size_t n,
-                     uint32_t *order)
+int vt__spatial_sort(const struct vt_allocator *al, const int32_t *xy, size_t n, uint32_t *order)
 {
     uint32_t *key = NULL, *key2 = NULL, *idx2 = NULL;
     int32_t minx, miny, maxx, maxy;
@@ -62,10 +61,14 @@ int vt__spatial_sort(const struct vt_allocator *al, const int32_t *xy, size_t n,
     minx = maxx = xy[0];
     miny = maxy = xy[1];
     for (i = 1; i < n; i++) {
-        if (xy[2 * i] < minx) minx = xy[2 * i];
-        if (xy[2 * i] > maxx) maxx = xy[2 * i];
-        if (xy[2 * i + 1] < miny) miny = xy[2 * i + 1];
-        if (xy[2 * i + 1] > maxy) maxy = xy[2 * i + 1];
+        if (xy[2 * i] < minx)
+            minx = xy[2 * i];
+        if (xy[2 * i] > maxx)
+            maxx = xy[2 * i];
+        if (xy[2 * i + 1] < miny)
+            miny = xy[2 * i + 1];
+        if (xy[2 * i + 1] > maxy)
+            maxy = xy[2 * i + 1];
     }
     extent = (uint32_t)(maxx - minx) > (uint32_t)(maxy - miny) ? (uint32_t)(maxx - minx)
                                                                : (uint32_t)(maxy - miny);

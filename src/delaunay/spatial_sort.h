@@ -19,8 +19,7 @@
  *   order OUT [n] a permutation of 0..n-1.
  * @return VT_OK, VT_E_NOMEM.
  */
-int vt__spatial_sort(const struct vt_allocator *al, const int32_t *xy, size_t n,
-                     uint32_t *order);
+int vt__spatial_sort(const struct vt_allocator *al, const int32_t *xy, size_t n, uint32_t *order);
 
 /* Hilbert index of (x, y) on a 2^bits x 2^bits grid (x, y < 2^bits, bits <= 16). */
 uint32_t vt__hilbert_key(uint32_t x, uint32_t y, int bits);

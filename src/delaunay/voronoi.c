@@ -20,16 +20,16 @@
 struct vt_voronoi {
     struct vt_allocator al;
     const vt_delaunay *dt;
-    size_t nh;         /* hull vertices */
+    size_t nh;           /* hull vertices */
     struct vt__pt *hull; /* [nh] CCW */
     double area;
-    int32_t bx0, by0;  /* bucket grid origin (hull bbox corner) */
-    double cell;       /* bucket size */
-    int32_t bx1, by1;  /* hull bbox far corner */
+    int32_t bx0, by0; /* bucket grid origin (hull bbox corner) */
+    double cell;      /* bucket size */
+    int32_t bx1, by1; /* hull bbox far corner */
     size_t gw, gh;
-    size_t *start;     /* [gw*gh+1] CSR offsets into edges */
-    uint32_t *edges;   /* hull edge indices (edge i: hull[i] -> hull[i+1]) */
-    uint32_t *stamp;   /* [nh] per-edge dedupe stamps */
+    size_t *start;   /* [gw*gh+1] CSR offsets into edges */
+    uint32_t *edges; /* hull edge indices (edge i: hull[i] -> hull[i+1]) */
+    uint32_t *stamp; /* [nh] per-edge dedupe stamps */
     uint32_t epoch;
     double *poly, *tmp; /* scratch polygons */
     size_t cap_poly;
@@ -111,10 +111,14 @@ int vt_voronoi_create(const vt_delaunay *dt, const struct vt_allocator *alloc, v
     vor->bx0 = vor->bx1 = vor->hull[0].x;
     vor->by0 = vor->by1 = vor->hull[0].y;
     for (i = 1; i < nh; i++) {
-        if (vor->hull[i].x < vor->bx0) vor->bx0 = vor->hull[i].x;
-        if (vor->hull[i].x > vor->bx1) vor->bx1 = vor->hull[i].x;
-        if (vor->hull[i].y < vor->by0) vor->by0 = vor->hull[i].y;
-        if (vor->hull[i].y > vor->by1) vor->by1 = vor->hull[i].y;
+        if (vor->hull[i].x < vor->bx0)
+            vor->bx0 = vor->hull[i].x;
+        if (vor->hull[i].x > vor->bx1)
+            vor->bx1 = vor->hull[i].x;
+        if (vor->hull[i].y < vor->by0)
+            vor->by0 = vor->hull[i].y;
+        if (vor->hull[i].y > vor->by1)
+            vor->by1 = vor->hull[i].y;
     }
     {
         double w = (double)vor->bx1 - vor->bx0, h = (double)vor->by1 - vor->by0;
@@ -136,10 +140,10 @@ int vt_voronoi_create(const vt_delaunay *dt, const struct vt_allocator *alloc, v
         for (i = 0; i < nh; i++) {
             struct vt__pt p = vor->hull[i], q = vor->hull[(i + 1) % nh];
             size_t x0, x1, y0, y1, x, y;
-            bucket_range(vor, p.x < q.x ? p.x : q.x, p.x < q.x ? q.x : p.x, vor->bx0, vor->gw,
-                         &x0, &x1);
-            bucket_range(vor, p.y < q.y ? p.y : q.y, p.y < q.y ? q.y : p.y, vor->by0, vor->gh,
-                         &y0, &y1);
+            bucket_range(vor, p.x < q.x ? p.x : q.x, p.x < q.x ? q.x : p.x, vor->bx0, vor->gw, &x0,
+                         &x1);
+            bucket_range(vor, p.y < q.y ? p.y : q.y, p.y < q.y ? q.y : p.y, vor->by0, vor->gh, &y0,
+                         &y1);
             for (y = y0; y <= y1; y++)
                 for (x = x0; x <= x1; x++) {
                     if (pass == 0)
@@ -271,10 +275,14 @@ int vt_voronoi_cell(vt_voronoi *vor, uint32_t site, double *xy, size_t cap, size
         size_t bx0, bx1, by0, by1, bx, by;
         minx = maxx = poly[0], miny = maxy = poly[1];
         for (i = 1; i < n; i++) {
-            if (poly[2 * i] < minx) minx = poly[2 * i];
-            if (poly[2 * i] > maxx) maxx = poly[2 * i];
-            if (poly[2 * i + 1] < miny) miny = poly[2 * i + 1];
-            if (poly[2 * i + 1] > maxy) maxy = poly[2 * i + 1];
+            if (poly[2 * i] < minx)
+                minx = poly[2 * i];
+            if (poly[2 * i] > maxx)
+                maxx = poly[2 * i];
+            if (poly[2 * i + 1] < miny)
+                miny = poly[2 * i + 1];
+            if (poly[2 * i + 1] > maxy)
+                maxy = poly[2 * i + 1];
         }
         bucket_range(vor, minx + v.x, maxx + v.x, vor->bx0, vor->gw, &bx0, &bx1);
         bucket_range(vor, miny + v.y, maxy + v.y, vor->by0, vor->gh, &by0, &by1);

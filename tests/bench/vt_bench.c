@@ -63,8 +63,8 @@ static int cmp_double(const void *a, const void *b)
 struct dcase {
     const char *name;
     size_t n;
-    int32_t *xy;      /* [2n] */
-    uint32_t *hint;   /* [n] for the incremental case */
+    int32_t *xy;    /* [2n] */
+    uint32_t *hint; /* [n] for the incremental case */
     int incremental;
 };
 
@@ -118,8 +118,8 @@ static int compute_hints(struct dcase *c, int32_t extent)
             for (dy = -rad; dy <= rad && start == VT_NO_SITE; dy++)
                 for (dx = -rad; dx <= rad && start == VT_NO_SITE; dx++) {
                     int X = bx + dx, Y = by + dy;
-                    if ((dx == -rad || dx == rad || dy == -rad || dy == rad) && X >= 0 &&
-                        Y >= 0 && X < G && Y < G)
+                    if ((dx == -rad || dx == rad || dy == -rad || dy == rad) && X >= 0 && Y >= 0 &&
+                        X < G && Y < G)
                         start = bucket[(size_t)Y * G + X];
                 }
         }
@@ -297,9 +297,11 @@ static int bench_delaunay(int argc, char **argv)
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: vt-bench BENCH [options]\n"
-               "  delaunay [--reps N] [--n N] [--grid W] [--case random-batch|random-incremental-hint|grid-batch]\n"
-               "One JSON line per case (median and min of N >= 3 runs, each in its own process).\n");
+    fprintf(f,
+            "usage: vt-bench BENCH [options]\n"
+            "  delaunay [--reps N] [--n N] [--grid W] [--case "
+            "random-batch|random-incremental-hint|grid-batch]\n"
+            "One JSON line per case (median and min of N >= 3 runs, each in its own process).\n");
 }
 
 int main(int argc, char **argv)

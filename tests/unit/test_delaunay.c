@@ -149,15 +149,13 @@ static void verify(vt_delaunay *dt, const int32_t *distinct, size_t n, const cha
         for (i = 0; off != SIZE_MAX && i < h; i++) {
             int32_t x, y;
             vt_delaunay_site(dt, dh[(off + i) % ndh], &x, &y);
-            CHECK(x == hull[2 * i] && y == hull[2 * i + 1], "%s: hull vertex %zu differs", name,
-                  i);
+            CHECK(x == hull[2 * i] && y == hull[2 * i + 1], "%s: hull vertex %zu differs", name, i);
         }
     }
 
     /* triangles: count 2n-2-h, CCW, each directed edge once, Euler V - E + F = 1 */
     vt_delaunay_triangles(dt, NULL, 0, &nt);
-    CHECK(nt == 2 * n - 2 - h, "%s: %zu triangles, expected 2n-2-h = %zu", name, nt,
-          2 * n - 2 - h);
+    CHECK(nt == 2 * n - 2 - h, "%s: %zu triangles, expected 2n-2-h = %zu", name, nt, 2 * n - 2 - h);
     tri = malloc(3 * nt * sizeof *tri + 4);
     vt_delaunay_triangles(dt, tri, nt, &nt);
     edges = malloc(3 * nt * sizeof *edges + 16);
@@ -178,7 +176,7 @@ static void verify(vt_delaunay *dt, const int32_t *distinct, size_t n, const cha
     for (i = 0; i + 1 < ne; i++)
         CHECK(cmp_edge(&edges[i], &edges[i + 1]) != 0, "%s: directed edge repeated", name);
     for (i = 0; i < ne; i++) {
-        struct edge rev = {edges[i].b, edges[i].a};
+        struct edge rev = { edges[i].b, edges[i].a };
         int twin = bsearch(&rev, edges, ne, sizeof *edges, cmp_edge) != NULL;
         if (twin)
             nundirected++; /* counted twice */
@@ -214,12 +212,16 @@ static void verify(vt_delaunay *dt, const int32_t *distinct, size_t n, const cha
         int32_t minx = distinct[0], maxx = distinct[2 * (n - 1)], miny = INT32_MAX, maxy = 0;
         uint32_t hint = VT_NO_SITE;
         for (i = 0; i < n; i++) {
-            if (distinct[2 * i + 1] < miny) miny = distinct[2 * i + 1];
-            if (distinct[2 * i + 1] > maxy) maxy = distinct[2 * i + 1];
+            if (distinct[2 * i + 1] < miny)
+                miny = distinct[2 * i + 1];
+            if (distinct[2 * i + 1] > maxy)
+                maxy = distinct[2 * i + 1];
         }
         for (i = 0; i < nqueries; i++) {
-            int64_t qx4 = 4 * (int64_t)minx - 8 + (int64_t)(t_rand(&seed) % (uint64_t)(4 * (int64_t)(maxx - minx) + 17));
-            int64_t qy4 = 4 * (int64_t)miny - 8 + (int64_t)(t_rand(&seed) % (uint64_t)(4 * (int64_t)(maxy - miny) + 17));
+            int64_t qx4 = 4 * (int64_t)minx - 8 +
+                          (int64_t)(t_rand(&seed) % (uint64_t)(4 * (int64_t)(maxx - minx) + 17));
+            int64_t qy4 = 4 * (int64_t)miny - 8 +
+                          (int64_t)(t_rand(&seed) % (uint64_t)(4 * (int64_t)(maxy - miny) + 17));
             __int128 best = -1;
             size_t bi = 0;
             uint32_t site;
@@ -230,7 +232,8 @@ static void verify(vt_delaunay *dt, const int32_t *distinct, size_t n, const cha
                 qy4 = 2 * ((int64_t)distinct[2 * a + 1] + distinct[2 * b + 1]);
             }
             for (j = 0; j < n; j++) {
-                __int128 dx = qx4 - 4 * (int64_t)distinct[2 * j], dy = qy4 - 4 * (int64_t)distinct[2 * j + 1];
+                __int128 dx = qx4 - 4 * (int64_t)distinct[2 * j],
+                         dy = qy4 - 4 * (int64_t)distinct[2 * j + 1];
                 __int128 d = dx * dx + dy * dy;
                 if (best < 0 || d < best) /* sorted input: first minimum = smallest key */
                     best = d, bi = j;
@@ -239,8 +242,8 @@ static void verify(vt_delaunay *dt, const int32_t *distinct, size_t n, const cha
             CHECK(r == VT_OK, "%s: nearest failed: %s", name, vt_strerror(r));
             vt_delaunay_site(dt, site, &sx, &sy);
             CHECK(sx == distinct[2 * bi] && sy == distinct[2 * bi + 1],
-                  "%s: nearest of (%g,%g) is (%d,%d), brute force (%d,%d)", name,
-                  (double)qx4 / 4, (double)qy4 / 4, sx, sy, distinct[2 * bi], distinct[2 * bi + 1]);
+                  "%s: nearest of (%g,%g) is (%d,%d), brute force (%d,%d)", name, (double)qx4 / 4,
+                  (double)qy4 / 4, sx, sy, distinct[2 * bi], distinct[2 * bi + 1]);
             if (i % 2)
                 hint = site;
         }
@@ -332,7 +335,7 @@ static void test_bad_input(void)
     vt_delaunay *dt;
     uint32_t id, tri[3], site;
     int where, r;
-    int32_t bad[6] = {0, 0, -1, 5, 3, 3};
+    int32_t bad[6] = { 0, 0, -1, 5, 3, 3 };
 
     CHECK(vt_delaunay_create(0, NULL, NULL) == VT_E_INVALID, "create(NULL)");
     vt_delaunay_destroy(NULL);
@@ -367,8 +370,7 @@ static void test_bad_input(void)
           vt_delaunay_triangle_count(dt));
     CHECK(vt_delaunay_check(dt) == VT_OK, "self-check: %s", vt_delaunay_errmsg(dt));
     CHECK(vt_delaunay_nearest(dt, NAN, 1, VT_NO_SITE, &site) == VT_E_NONFINITE, "NaN query");
-    CHECK(vt_delaunay_nearest(dt, 1, INFINITY, VT_NO_SITE, &site) == VT_E_NONFINITE,
-          "inf query");
+    CHECK(vt_delaunay_nearest(dt, 1, INFINITY, VT_NO_SITE, &site) == VT_E_NONFINITE, "inf query");
     CHECK(vt_delaunay_locate(dt, 100, 100, VT_NO_SITE, tri, &where) == VT_OK &&
               where == VT_LOC_OUTSIDE,
           "outside location");
@@ -377,8 +379,7 @@ static void test_bad_input(void)
     CHECK(vt_delaunay_locate(dt, 2.5, 2.5, VT_NO_SITE, tri, &where) == VT_OK &&
               where == VT_LOC_EDGE,
           "edge location %d", where);
-    CHECK(vt_delaunay_locate(dt, 1, 3, VT_NO_SITE, tri, &where) == VT_OK &&
-              where == VT_LOC_INSIDE,
+    CHECK(vt_delaunay_locate(dt, 1, 3, VT_NO_SITE, tri, &where) == VT_OK && where == VT_LOC_INSIDE,
           "inside location %d", where);
     vt_delaunay_destroy(dt);
 }
@@ -409,8 +410,8 @@ static void test_alloc_failures(void)
     int succeeded = 0;
     gen_uniform(xy, 3000, 1 << 20, 5);
     for (k = 0; k < 200 && !succeeded; k++) {
-        struct failing f = {k};
-        struct vt_allocator al = {fail_alloc, fail_free, &f, NULL};
+        struct failing f = { k };
+        struct vt_allocator al = { fail_alloc, fail_free, &f, NULL };
         vt_delaunay *dt = NULL;
         size_t i;
         int r = vt_delaunay_create(0, &al, &dt), ok = 1;
@@ -429,8 +430,7 @@ static void test_alloc_failures(void)
                 ok = 0;
         }
         r = vt_delaunay_check(dt);
-        CHECK(r == VT_OK, "self-check after allocation failure %ld: %s", k,
-              vt_delaunay_errmsg(dt));
+        CHECK(r == VT_OK, "self-check after allocation failure %ld: %s", k, vt_delaunay_errmsg(dt));
         if (ok)
             succeeded = 1;
         vt_delaunay_destroy(dt);

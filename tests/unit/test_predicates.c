@@ -15,7 +15,7 @@ static struct vt__pt pt(int64_t x, int64_t y)
 static void test_integer_random(void)
 {
     uint64_t s = 1;
-    int i, exts[3] = {8, 1 << 16, VT__COORD_MAX};
+    int i, exts[3] = { 8, 1 << 16, VT__COORD_MAX };
     for (i = 0; i < 300000; i++) {
         int32_t ext = exts[i % 3];
         int64_t c[8];
@@ -118,8 +118,7 @@ static void test_query_quarter(void)
         CHECK(r1 == r2, "orient2d_q %d vs ref %d", r1, r2);
         if (ref_orient(c[0], c[1], c[2], c[3], c[4], c[5]) > 0) {
             r1 = vt__incircle_q(pt(c[0], c[1]), pt(c[2], c[3]), pt(c[4], c[5]), qx, qy);
-            r2 = ref_incircle(4 * c[0], 4 * c[1], 4 * c[2], 4 * c[3], 4 * c[4], 4 * c[5], q4x,
-                              q4y);
+            r2 = ref_incircle(4 * c[0], 4 * c[1], 4 * c[2], 4 * c[3], 4 * c[4], 4 * c[5], q4x, q4y);
             CHECK(r1 == r2, "incircle_q %d vs ref %d", r1, r2);
         }
         {
@@ -140,7 +139,7 @@ static void test_query_tiny_offsets(void)
     static int32_t circ[2 * 400];
     size_t n = gen_cocircular(circ, 400), i;
     uint64_t s = 5;
-    const double deltas[4] = {0x1p-30, -0x1p-30, 0x1p-44, -0x1p-44};
+    const double deltas[4] = { 0x1p-30, -0x1p-30, 0x1p-44, -0x1p-44 };
     for (i = 0; i < 4000; i++) {
         /* keep t*bx + d representable: |t*bx| < 2^(52 - 1 + log2|d|) */
         int32_t ext = (i % 4) < 2 ? (1 << 21) : (1 << 7);

@@ -14,19 +14,19 @@
 static int t_failures = 0;
 static int t_checks = 0;
 
-#define CHECK(cond, ...)                                                                 \
-    do {                                                                                 \
-        t_checks++;                                                                      \
-        if (!(cond)) {                                                                   \
-            t_failures++;                                                                \
-            fprintf(stderr, "%s:%d: check failed: %s: ", __FILE__, __LINE__, #cond);      \
-            fprintf(stderr, __VA_ARGS__);                                                \
-            fputc('\n', stderr);                                                         \
-            if (t_failures > 20) {                                                       \
-                fprintf(stderr, "too many failures\n");                                  \
-                exit(1);                                                                 \
-            }                                                                            \
-        }                                                                                \
+#define CHECK(cond, ...)                                                                           \
+    do {                                                                                           \
+        t_checks++;                                                                                \
+        if (!(cond)) {                                                                             \
+            t_failures++;                                                                          \
+            fprintf(stderr, "%s:%d: check failed: %s: ", __FILE__, __LINE__, #cond);               \
+            fprintf(stderr, __VA_ARGS__);                                                          \
+            fputc('\n', stderr);                                                                   \
+            if (t_failures > 20) {                                                                 \
+                fprintf(stderr, "too many failures\n");                                            \
+                exit(1);                                                                           \
+            }                                                                                      \
+        }                                                                                          \
     } while (0)
 
 static inline int t_report(const char *name)
@@ -85,10 +85,14 @@ static inline size_t gen_clustered(int32_t *xy, size_t n, int32_t extent, uint64
     for (i = 0; i < n; i++) {
         size_t c = (size_t)(t_rand(&seed) % nc);
         double x = cx[c] + sd[c] * t_gauss(&seed), y = cy[c] + sd[c] * t_gauss(&seed);
-        if (x < 0) x = 0;
-        if (y < 0) y = 0;
-        if (x > extent - 1) x = extent - 1;
-        if (y > extent - 1) y = extent - 1;
+        if (x < 0)
+            x = 0;
+        if (y < 0)
+            y = 0;
+        if (x > extent - 1)
+            x = extent - 1;
+        if (y > extent - 1)
+            y = extent - 1;
         xy[2 * i] = (int32_t)x;
         xy[2 * i + 1] = (int32_t)y;
     }
@@ -117,8 +121,10 @@ static inline size_t gen_cocircular(int32_t *xy, size_t cap)
     int64_t x;
     for (x = -R; x <= R; x++) {
         int64_t yy = R * R - x * x, y = (int64_t)sqrt((double)yy);
-        while (y * y > yy) y--;
-        while ((y + 1) * (y + 1) <= yy) y++;
+        while (y * y > yy)
+            y--;
+        while ((y + 1) * (y + 1) <= yy)
+            y++;
         if (y * y != yy)
             continue;
         if (k < cap) {
@@ -161,7 +167,8 @@ static inline int ref_incircle(int64_t ax, int64_t ay, int64_t bx, int64_t by, i
 {
     /* 3x3 determinant of the lifted differences, cofactor expansion along the lift
      * column, in 128 bits (valid for coordinates below 2^30). */
-    int64_t adx = ax - dx, ady = ay - dy, bdx = bx - dx, bdy = by - dy, cdx = cx - dx, cdy = cy - dy;
+    int64_t adx = ax - dx, ady = ay - dy, bdx = bx - dx, bdy = by - dy, cdx = cx - dx,
+            cdy = cy - dy;
     __int128 al = (__int128)adx * adx + (__int128)ady * ady;
     __int128 bl = (__int128)bdx * bdx + (__int128)bdy * bdy;
     __int128 cl = (__int128)cdx * cdx + (__int128)cdy * cdy;

@@ -148,8 +148,8 @@ static void test_grid_areas(void)
             expect = 4.5;
         if (edge == 2)
             expect = 2.25;
-        CHECK(fabs(area - expect) <= 1e-12, "grid tile (%d,%d) area %.17g, expected %g", x, y,
-              area, expect);
+        CHECK(fabs(area - expect) <= 1e-12, "grid tile (%d,%d) area %.17g, expected %g", x, y, area,
+              expect);
     }
     vt_voronoi_destroy(vor);
     vt_delaunay_destroy(dt);

@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# The whole test suite, as CI runs it: install what is missing, then
+#   1. gcc Release build with -Werror, full ctest;
+#   2. clang Release build with -Werror (compile check + ctest);
+#   3. gcc Debug build with ASan + UBSan, full ctest;
+#   4. formatting check (clang-format, .editorconfig basics).
+# Benchmarks are never run here (see docs/PERFORMANCE.md).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+VT_SETUP_NO_BUILD=1 bash .ci/setup.sh
+jobs="$(nproc)"
+
+echo "== gcc Release"
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DCMAKE_C_COMPILER=gcc -DVT_WERROR=ON
+cmake --build build -j"$jobs"
+ctest --test-dir build --output-on-failure -j"$jobs"
+
+echo "== clang Release"
+cmake -S . -B build-clang -DCMAKE_BUILD_TYPE=Release -DCMAKE_C_COMPILER=clang -DVT_WERROR=ON \
+    -DVT_BUILD_BENCH=OFF
+cmake --build build-clang -j"$jobs"
+ctest --test-dir build-clang --output-on-failure -j"$jobs"
+
+echo "== gcc Debug + ASan/UBSan"
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_C_COMPILER=gcc -DVT_SANITIZE=ON \
+    -DVT_WERROR=ON -DVT_BUILD_BENCH=OFF
+cmake --build build-asan -j"$jobs"
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    ctest --test-dir build-asan --output-on-failure -j"$jobs"
+
+echo "== format"
+bash tests/format_check.sh
+echo "all checks passed"
