@@ -24,6 +24,7 @@ if(VT_LIBM)
 endif()
 
 add_executable(voroterra_cli cli/main.c cli/cmd_triangulate.c)
+target_include_directories(voroterra_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 set_target_properties(voroterra_cli PROPERTIES OUTPUT_NAME voroterra)
-target_link_libraries(voroterra_cli PRIVATE voroterra)
+target_link_libraries(voroterra_cli PRIVATE voroterra vt_datagen)
 target_compile_options(voroterra_cli PRIVATE ${VT_WARNINGS})

@@ -1,4 +1,93 @@
-int main(void)
+/*
+ * main.c - the voroterra command-line tool: dispatch to one file per command.
+ * Only src/cli prints or exits; every command returns 0 (ok), 1 (usage) or 2 (data
+ * or I/O error) and reports errors as one line on stderr.
+ */
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli/cli.h"
+#include "voroterra.h"
+
+int vt_cli_fail(int code, const char *cmd, const char *fmt, ...)
 {
+    va_list ap;
+    fprintf(stderr, "voroterra%s%s: ", cmd ? " " : "", cmd ? cmd : "");
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fputc('\n', stderr);
+    return code;
+}
+
+int vt_cli_parse_size(const char *s, unsigned long long lo, unsigned long long hi,
+                      unsigned long long *out)
+{
+    char *end;
+    unsigned long long v;
+    if (!s || !*s || *s == '-' || *s == '+')
+        return -1;
+    v = strtoull(s, &end, 10);
+    if (*end || v < lo || v > hi)
+        return -1;
+    *out = v;
     return 0;
+}
+
+int vt_cli_parse_wxh(const char *s, unsigned long hi, unsigned long *w, unsigned long *h)
+{
+    char buf[64], *x;
+    unsigned long long a, b;
+    if (!s || strlen(s) >= sizeof buf)
+        return -1;
+    strcpy(buf, s);
+    x = strchr(buf, 'x');
+    if (!x)
+        return -1;
+    *x = 0;
+    if (vt_cli_parse_size(buf, 1, hi, &a) || vt_cli_parse_size(x + 1, 1, hi, &b))
+        return -1;
+    *w = (unsigned long)a, *h = (unsigned long)b;
+    return 0;
+}
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: voroterra [--version] [--help] COMMAND [ARGS]\n"
+               "\n"
+               "Terrain multiresolution compression with Voronoi hierarchies.\n"
+               "\n"
+               "commands:\n"
+               "  demo          triangulate the embedded default terrain and print statistics\n"
+               "  triangulate   build a Delaunay triangulation of a generated point set,\n"
+               "                self-check it and print statistics\n"
+               "  help          this text\n"
+               "\n"
+               "'voroterra COMMAND --help' describes a command.\n");
+}
+
+int main(int argc, char **argv)
+{
+    const char *cmd;
+    if (argc < 2) {
+        usage(stderr);
+        return VT_EXIT_USAGE;
+    }
+    cmd = argv[1];
+    if (!strcmp(cmd, "--version") || !strcmp(cmd, "version")) {
+        printf("voroterra %s\n", vt_version_string());
+        return VT_EXIT_OK;
+    }
+    if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help")) {
+        usage(stdout);
+        return VT_EXIT_OK;
+    }
+    if (!strcmp(cmd, "triangulate"))
+        return vt_cmd_triangulate(argc - 1, argv + 1);
+    if (!strcmp(cmd, "demo"))
+        return vt_cmd_demo(argc - 1, argv + 1);
+    vt_cli_fail(VT_EXIT_USAGE, NULL, "unknown command '%s'", cmd);
+    usage(stderr);
+    return VT_EXIT_USAGE;
 }

@@ -6,8 +6,8 @@
  * Prints one JSON line per case: {"bench","case","n","seconds" (median),
  * "min_seconds","runs","peak_rss_mb","struct_bytes_per_site", ...}, preceded by a
  * "meta" line with machine, compiler, flags and commit.  Every repetition runs in a
- * fresh child process so that peak_rss_mb is that repetition's own high-water mark
- * (it includes the input arrays the case needs).  Inputs are pure functions of
+ * freshly exec'ed child process so that peak_rss_mb is that repetition's own
+ * high-water mark (it includes the input arrays the case needs).  Inputs are pure functions of
  * (case, n, seed).
  */
 #define _GNU_SOURCE
@@ -136,6 +136,48 @@ static int compute_hints(struct dcase *c, int32_t extent)
     return r;
 }
 
+/* Each repetition runs in a freshly exec'ed copy of this program which reads the case
+ * from a file (untimed): its peak RSS is then the case's own (input arrays plus the
+ * library's structures), not inherited from the parent. */
+static int write_case(const char *path, const struct dcase *c)
+{
+    FILE *f = fopen(path, "wb");
+    uint64_t hdr[2];
+    int ok;
+    if (!f)
+        return 0;
+    hdr[0] = c->n, hdr[1] = (uint64_t)c->incremental;
+    ok =
+        fwrite(hdr, sizeof hdr, 1, f) == 1 && fwrite(c->xy, sizeof *c->xy, 2 * c->n, f) == 2 * c->n;
+    if (ok && c->incremental)
+        ok = fwrite(c->hint, sizeof *c->hint, c->n, f) == c->n;
+    return fclose(f) == 0 && ok;
+}
+
+static int child_main(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    uint64_t hdr[2];
+    struct dcase c;
+    struct result res;
+    struct rusage ru;
+    memset(&c, 0, sizeof c);
+    memset(&res, 0, sizeof res);
+    if (!f || fread(hdr, sizeof hdr, 1, f) != 1)
+        return 2;
+    c.n = (size_t)hdr[0], c.incremental = (int)hdr[1];
+    c.xy = malloc(2 * c.n * sizeof *c.xy);
+    c.hint = c.incremental ? malloc(c.n * sizeof *c.hint) : NULL;
+    if (!c.xy || fread(c.xy, sizeof *c.xy, 2 * c.n, f) != 2 * c.n ||
+        (c.incremental && (!c.hint || fread(c.hint, sizeof *c.hint, c.n, f) != c.n)))
+        return 2;
+    fclose(f);
+    res.status = run_delaunay(&c, &res);
+    getrusage(RUSAGE_SELF, &ru);
+    printf("%.9f %ld %.3f %d\n", res.seconds, ru.ru_maxrss, res.struct_bytes, res.status);
+    return 0;
+}
+
 /* Run `reps` repetitions, each in a child process; print one JSON line. */
 static int measure(const char *bench, const struct dcase *c, int reps)
 {
@@ -143,34 +185,43 @@ static int measure(const char *bench, const struct dcase *c, int reps)
     long rss = 0;
     double sb = 0;
     int k, nok = 0;
+    char path[] = "/tmp/vt-bench-XXXXXX";
+    int tfd = mkstemp(path);
+    if (tfd < 0 || (close(tfd), !write_case(path, c))) {
+        fprintf(stderr, "vt-bench: cannot write the case file %s\n", path);
+        return 1;
+    }
     if (reps > 64)
         reps = 64;
     for (k = 0; k < reps; k++) {
         int fd[2];
         pid_t pid;
         struct result res;
+        FILE *in;
         memset(&res, 0, sizeof res);
+        res.status = -100;
         if (pipe(fd) != 0)
             return 1;
         fflush(stdout);
         pid = fork();
         if (pid == 0) {
-            struct rusage ru;
+            char *args[] = { "vt-bench", "--child", path, NULL };
             close(fd[0]);
-            res.status = run_delaunay(c, &res);
-            getrusage(RUSAGE_SELF, &ru);
-            res.maxrss_kb = ru.ru_maxrss;
-            if (write(fd[1], &res, sizeof res) != (ssize_t)sizeof res)
-                _exit(3);
-            _exit(0);
+            dup2(fd[1], 1);
+            execv("/proc/self/exe", args);
+            _exit(127);
         }
         close(fd[1]);
-        if (read(fd[0], &res, sizeof res) != (ssize_t)sizeof res)
+        in = fdopen(fd[0], "r");
+        if (!in || fscanf(in, "%lf %ld %lf %d", &res.seconds, &res.maxrss_kb, &res.struct_bytes,
+                          &res.status) != 4)
             res.status = -100;
-        close(fd[0]);
+        if (in)
+            fclose(in);
         waitpid(pid, NULL, 0);
         if (res.status != VT_OK) {
             fprintf(stderr, "vt-bench: case %s failed: %s\n", c->name, vt_strerror(res.status));
+            unlink(path);
             return 1;
         }
         secs[nok++] = res.seconds;
@@ -178,13 +229,14 @@ static int measure(const char *bench, const struct dcase *c, int reps)
             rss = res.maxrss_kb;
         sb = res.struct_bytes;
     }
+    unlink(path);
     {
         double sorted[64];
         int i;
         memcpy(sorted, secs, (size_t)nok * sizeof *secs);
         qsort(sorted, (size_t)nok, sizeof *sorted, cmp_double);
-        printf("{\"bench\":\"%s\",\"case\":\"%s\",\"n\":%zu,\"seconds\":%.4f,\"min_seconds\":%.4f,"
-               "\"peak_rss_mb\":%.1f,\"peak_rss_bytes_per_site\":%.1f,"
+        printf("{\"bench\":\"%s\",\"case\":\"%s\",\"n\":%zu,\"seconds\":%.4f,"
+               "\"min_seconds\":%.4f,\"peak_rss_mb\":%.1f,\"peak_rss_bytes_per_site\":%.1f,"
                "\"struct_bytes_per_site\":%.1f,\"reps\":%d,\"runs\":[",
                bench, c->name, c->n, sorted[nok / 2], sorted[0], (double)rss / 1024.0,
                (double)rss * 1024.0 / (double)c->n, sb, nok);
@@ -310,6 +362,8 @@ int main(int argc, char **argv)
         usage(argc < 2 ? stderr : stdout);
         return argc < 2 ? 1 : 0;
     }
+    if (!strcmp(argv[1], "--child") && argc == 3)
+        return child_main(argv[2]);
     if (!strcmp(argv[1], "delaunay")) {
         print_meta();
         return bench_delaunay(argc - 2, argv + 2);
