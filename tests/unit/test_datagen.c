@@ -29,15 +29,15 @@ static int failures = 0;
 static int checks = 0;
 static int print_hashes = 0;
 
-#define CHECK(cond, ...)                                                                   \
-    do {                                                                                   \
-        checks++;                                                                          \
-        if (!(cond)) {                                                                     \
-            failures++;                                                                    \
-            fprintf(stderr, "%s:%d: check failed: ", __FILE__, __LINE__);                 \
-            fprintf(stderr, __VA_ARGS__);                                                  \
-            fputc('\n', stderr);                                                           \
-        }                                                                                  \
+#define CHECK(cond, ...)                                                                           \
+    do {                                                                                           \
+        checks++;                                                                                  \
+        if (!(cond)) {                                                                             \
+            failures++;                                                                            \
+            fprintf(stderr, "%s:%d: check failed: ", __FILE__, __LINE__);                          \
+            fprintf(stderr, __VA_ARGS__);                                                          \
+            fputc('\n', stderr);                                                                   \
+        }                                                                                          \
     } while (0)
 
 /* ---- hashing ---- */
@@ -164,10 +164,10 @@ static void test_field_api(void)
               "defaults of '%s' are within their bounds", name);
         for (i = 0; vt_datagen_param_info((enum vt_datagen_kind)k, i, &pi) == VT_OK; i++) {
             CHECK(pi.min <= pi.def && pi.def <= pi.max, "param %s.%s bounds", name, pi.name);
-            CHECK(vt_datagen_field_set(&f, pi.name, pi.max) == VT_OK, "set %s.%s to max",
-                  name, pi.name);
-            CHECK(vt_datagen_field_set(&f, pi.name, NAN) == VT_E_INVALID, "set %s.%s NaN",
-                  name, pi.name);
+            CHECK(vt_datagen_field_set(&f, pi.name, pi.max) == VT_OK, "set %s.%s to max", name,
+                  pi.name);
+            CHECK(vt_datagen_field_set(&f, pi.name, NAN) == VT_E_INVALID, "set %s.%s NaN", name,
+                  pi.name);
             if (pi.max < 1e300)
                 CHECK(vt_datagen_field_set(&f, pi.name, pi.max * 2 + 1) == VT_E_INVALID,
                       "set %s.%s above max", name, pi.name);
@@ -230,7 +230,8 @@ static void test_franke(void)
           "franke minimum 0.0011153 near (0.4557, 0.7842)");
     for (i = 0; i <= 50; i++)
         for (j = 0; j <= 50; j++) {
-            double e = fabs(vt_datagen_eval(&f, i / 50.0, j / 50.0) - franke_ref(i / 50.0, j / 50.0));
+            double e =
+                fabs(vt_datagen_eval(&f, i / 50.0, j / 50.0) - franke_ref(i / 50.0, j / 50.0));
             if (e > worst)
                 worst = e;
         }
@@ -243,8 +244,8 @@ static void test_franke(void)
         hi = g[k] > hi ? g[k] : hi;
     }
     CHECK(lo >= 0.00111 && lo < 0.0012 && hi > 1.2195 && hi <= 1.22004,
-          "franke range on a 513x513 grid is [%.7g, %.7g], expected within [0.00111, 1.22004]",
-          lo, hi);
+          "franke range on a 513x513 grid is [%.7g, %.7g], expected within [0.00111, 1.22004]", lo,
+          hi);
     /* row 0 is north: the top-left sample is F(0, 1), the bottom-left F(0, 0) */
     CHECK(g[0] == (float)vt_datagen_eval(&f, 0, 1) &&
               g[(size_t)(n - 1) * n] == (float)vt_datagen_eval(&f, 0, 0),
@@ -407,7 +408,7 @@ static void test_caldera(void)
 
 static void test_holes(void)
 {
-    static const double fractions[] = {0.0, 0.01, 0.1, 0.35, 0.8, 1.0};
+    static const double fractions[] = { 0.0, 0.01, 0.1, 0.35, 0.8, 1.0 };
     struct vt_datagen_field f;
     const uint32_t w = 120, h = 90;
     size_t n = (size_t)w * h, k, nodata, nan_count, with_nb, isolated;
@@ -422,8 +423,8 @@ static void test_holes(void)
     for (i = 0; i < sizeof fractions / sizeof fractions[0]; i++) {
         size_t want = (size_t)floor(fractions[i] * (double)n + 0.5);
         vt_datagen_grid(&f, w, h, g);
-        CHECK(vt_datagen_holes(g, w, h, fractions[i], 0.0, 7, &nodata) == VT_OK,
-              "holes %g", fractions[i]);
+        CHECK(vt_datagen_holes(g, w, h, fractions[i], 0.0, 7, &nodata) == VT_OK, "holes %g",
+              fractions[i]);
         nan_count = 0;
         with_nb = 0;
         isolated = 0;
@@ -496,8 +497,10 @@ static void test_points(void)
         UINT64_C(0x696f8ad5c9ac9f57), /* clustered */
         UINT64_C(0x119f8bf832ec71d2), /* scanlines */
     };
-    static const double boxes[][4] = {
-        {0, 0, 1, 1}, {-3.5, 10, 2, 11}, {1e9, 1e9, 1e9 + 1000, 1e9 + 250}, {0, 0, 1e-9, 2e-9}};
+    static const double boxes[][4] = { { 0, 0, 1, 1 },
+                                       { -3.5, 10, 2, 11 },
+                                       { 1e9, 1e9, 1e9 + 1000, 1e9 + 250 },
+                                       { 0, 0, 1e-9, 2e-9 } };
     struct vt_datagen_field f;
     struct vt_datagen_points_params pp;
     const size_t n = 3000;
@@ -521,8 +524,7 @@ static void test_points(void)
             pp.xmax = boxes[bi][2];
             pp.ymax = boxes[bi][3];
             CHECK(vt_datagen_points(&f, &pp, n, a) == VT_OK, "points %s box %u", name, bi);
-            CHECK(vt_datagen_points(&f, &pp, n, b) == VT_OK &&
-                      memcmp(a, b, 3 * n * sizeof *a) == 0,
+            CHECK(vt_datagen_points(&f, &pp, n, b) == VT_OK && memcmp(a, b, 3 * n * sizeof *a) == 0,
                   "points %s box %u: identical twice", name, bi);
             for (k = 0; k < n; k++) {
                 double x = a[3 * k], y = a[3 * k + 1];
@@ -544,7 +546,7 @@ static void test_points(void)
 
     /* Poisson-disk: explicit and automatic radius, brute force */
     {
-        double radii[2] = {0.012, 0.0};
+        double radii[2] = { 0.012, 0.0 };
         unsigned ri;
         for (ri = 0; ri < 2; ri++) {
             double r, dmin2 = HUGE_VAL;
@@ -561,8 +563,7 @@ static void test_points(void)
                     if (dx * dx + dy * dy < dmin2)
                         dmin2 = dx * dx + dy * dy;
                 }
-            CHECK(dmin2 >= r * r, "poisson: minimum distance %.6g, requested %.6g", sqrt(dmin2),
-                  r);
+            CHECK(dmin2 >= r * r, "poisson: minimum distance %.6g, requested %.6g", sqrt(dmin2), r);
             CHECK(a[2] == 0.0, "points with a NULL field have z = 0");
         }
         pp.params[0] = 0.1; /* 3000 discs of radius 0.05 do not fit in 1.5 x 1 */
@@ -602,14 +603,27 @@ static void test_points(void)
             }
             runs += col;
         }
-        CHECK(runs == (size_t)(0.2 * n + 9) / 10, "collinear: %zu runs of 10, expected %zu", runs,
-              (size_t)(0.2 * n + 9) / 10);
+        CHECK(runs == n / 50, "collinear: %zu runs of 10, expected %zu", runs, n / 50);
         check_hash("uniform points with 20% collinear runs", hash_doubles(a, 3 * n),
-                   UINT64_C(0x50d5a95e75a636f6));
+                   UINT64_C(0x0380b879974a3bfc));
         for (k = 0; k < n; k++)
             if (!(a[3 * k] >= -20 && a[3 * k] <= 30 && a[3 * k + 1] >= 0 && a[3 * k + 1] <= 1))
                 break;
         CHECK(k == n, "collinear: all points inside the box");
+        CHECK(distinct_xy(a, n) == n, "collinear: runs add no duplicates");
+        /* far from the origin the runs are still exact */
+        pp.xmin = 1e9;
+        pp.xmax = 1e9 + 1000;
+        pp.ymin = -1e9 - 250;
+        pp.ymax = -1e9;
+        CHECK(vt_datagen_points(&f, &pp, n, a) == VT_OK, "collinear far from 0");
+        for (k = 0, runs = 0; k + 10 <= n; k += 10) {
+            const double *p0 = &a[3 * k], *p1 = &a[3 * (k + 1)], *p9 = &a[3 * (k + 9)];
+            runs += (p1[0] - p0[0]) * (p9[1] - p0[1]) == (p1[1] - p0[1]) * (p9[0] - p0[0]) &&
+                    (p1[0] != p0[0] || p1[1] != p0[1]);
+        }
+        CHECK(runs >= 60, "collinear far from 0: %zu runs", runs);
+        CHECK(distinct_xy(a, n) == n, "collinear far from 0: no duplicates");
     }
 
     /* parameter API */
@@ -623,7 +637,8 @@ static void test_points(void)
         CHECK(vt_datagen_points_set(&pp, "run_length", 2) == VT_E_INVALID, "run_length >= 3");
         CHECK(vt_datagen_points_set(&pp, "heading", 1) == VT_E_NOT_FOUND, "not a clustered param");
         CHECK(vt_datagen_sampling_param_lookup(VT_DATAGEN_SAMPLING_CLUSTERED, "duplicates", &pi) ==
-                  VT_OK && pi.max == 0.9,
+                      VT_OK &&
+                  pi.max == 0.9,
               "lookup duplicates");
         CHECK(vt_datagen_sampling_from_name("lidar", &kind) == VT_OK &&
                   kind == VT_DATAGEN_SAMPLING_SCANLINES,
