@@ -5,5 +5,6 @@
 #include "voroterra/status.h"
 #include "voroterra/delaunay.h"
 #include "voroterra/voronoi.h"
+#include "voroterra/sibson.h"
 
 #endif

@@ -7,6 +7,8 @@ add_library(voroterra
   delaunay/spatial_sort.c
   delaunay/delaunay.c
   delaunay/voronoi.c
+  interp/sibson.c
+  interp/samples.c
 )
 add_library(voroterra::voroterra ALIAS voroterra)
 target_include_directories(voroterra

@@ -383,11 +383,14 @@ static int insert_site(vt_delaunay *dt, uint32_t id, int32_t start, uint32_t *du
         set_err(dt, "cavity of %zu triangles has %zu boundary edges", ncav, nb);
         return VT_E_CHECK;
     }
-
     /* Retriangulate: slot i gets the triangle (org_i, dst_i, p). */
-    for (i = 0; i < ncav; i++)
+    dt->last_kind = vt__tri_is_inf(dt, t) ? 2 : 0;
+    for (i = 0; i < ncav; i++) {
         if (!vt__tri_is_inf(dt, (int32_t)dt->cav[i]))
             dt->nfinite--;
+        else if (dt->last_kind == 0)
+            dt->last_kind = 1; /* an infinite triangle in conflict: p is on a hull edge */
+    }
     dt->cav[ncav] = (uint32_t)new_tri(dt);
     dt->cav[ncav + 1] = (uint32_t)new_tri(dt);
     for (i = 0; i < nb; i++) {

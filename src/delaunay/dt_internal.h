@@ -67,10 +67,15 @@ struct vt_delaunay {
     /* scratch of one insertion */
     struct vt__boundary *bnd;
     size_t cap_bnd;
-    uint32_t *cav; /* cavity triangles, then tested non-conflict triangles */
+    uint32_t *cav; /* cavity triangles (and the two new slots) */
     size_t cap_cav;
     struct vt__frame *stack;
     size_t cap_stack;
+
+    /* Where the last successful insertion landed: 0 strictly inside the hull,
+     * 1 on a hull edge (the hull keeps its shape), 2 outside (the hull grew).  The
+     * sample sets of src/interp use it to decide what to rescan. */
+    int last_kind;
 
     char errmsg[160];
 };

@@ -48,7 +48,8 @@ static uint64_t splitmix(uint64_t *s)
 struct result {
     double seconds;
     long maxrss_kb;
-    double struct_bytes;
+    double struct_bytes; /* delaunay: bytes per site; sibson: checksum of the values */
+    double count;        /* delaunay: finite triangles; sibson: sites */
     int status;
 };
 
@@ -86,6 +87,7 @@ static int run_delaunay(const struct dcase *c, struct result *res)
     t1 = now();
     res->seconds = t1 - t0;
     res->struct_bytes = (double)vt_delaunay_memory(dt) / (double)c->n;
+    res->count = (double)vt_delaunay_triangle_count(dt);
     if (r == VT_OK && vt_delaunay_triangle_count(dt) + 2 < c->n)
         r = VT_E_CHECK;
     vt_delaunay_destroy(dt);
@@ -174,23 +176,18 @@ static int child_main(const char *path)
     fclose(f);
     res.status = run_delaunay(&c, &res);
     getrusage(RUSAGE_SELF, &ru);
-    printf("%.9f %ld %.3f %d\n", res.seconds, ru.ru_maxrss, res.struct_bytes, res.status);
+    printf("%.9f %ld %.17g %.17g %d\n", res.seconds, ru.ru_maxrss, res.struct_bytes, res.count,
+           res.status);
     return 0;
 }
 
-/* Run `reps` repetitions, each in a child process; print one JSON line. */
-static int measure(const char *bench, const struct dcase *c, int reps)
+/* Run `reps` repetitions of `args` (an exec'ed vt-bench --child... command line),
+ * each in its own process; print one JSON line. */
+static int measure_args(const char *bench, const char *name, size_t n, char *const *args, int reps)
 {
-    double secs[64];
+    double secs[64], count = 0, extra = 0;
     long rss = 0;
-    double sb = 0;
     int k, nok = 0;
-    char path[] = "/tmp/vt-bench-XXXXXX";
-    int tfd = mkstemp(path);
-    if (tfd < 0 || (close(tfd), !write_case(path, c))) {
-        fprintf(stderr, "vt-bench: cannot write the case file %s\n", path);
-        return 1;
-    }
     if (reps > 64)
         reps = 64;
     for (k = 0; k < reps; k++) {
@@ -205,7 +202,6 @@ static int measure(const char *bench, const struct dcase *c, int reps)
         fflush(stdout);
         pid = fork();
         if (pid == 0) {
-            char *args[] = { "vt-bench", "--child", path, NULL };
             close(fd[0]);
             dup2(fd[1], 1);
             execv("/proc/self/exe", args);
@@ -213,38 +209,172 @@ static int measure(const char *bench, const struct dcase *c, int reps)
         }
         close(fd[1]);
         in = fdopen(fd[0], "r");
-        if (!in || fscanf(in, "%lf %ld %lf %d", &res.seconds, &res.maxrss_kb, &res.struct_bytes,
-                          &res.status) != 4)
+        if (!in || fscanf(in, "%lf %ld %lf %lf %d", &res.seconds, &res.maxrss_kb, &res.struct_bytes,
+                          &res.count, &res.status) != 5)
             res.status = -100;
         if (in)
             fclose(in);
         waitpid(pid, NULL, 0);
         if (res.status != VT_OK) {
-            fprintf(stderr, "vt-bench: case %s failed: %s\n", c->name, vt_strerror(res.status));
-            unlink(path);
+            fprintf(stderr, "vt-bench: case %s failed: %s\n", name, vt_strerror(res.status));
             return 1;
         }
         secs[nok++] = res.seconds;
         if (res.maxrss_kb > rss)
             rss = res.maxrss_kb;
-        sb = res.struct_bytes;
+        extra = res.struct_bytes;
+        count = res.count;
     }
-    unlink(path);
     {
         double sorted[64];
         int i;
         memcpy(sorted, secs, (size_t)nok * sizeof *secs);
         qsort(sorted, (size_t)nok, sizeof *sorted, cmp_double);
         printf("{\"bench\":\"%s\",\"case\":\"%s\",\"n\":%zu,\"seconds\":%.4f,"
-               "\"min_seconds\":%.4f,\"peak_rss_mb\":%.1f,\"peak_rss_bytes_per_site\":%.1f,"
-               "\"struct_bytes_per_site\":%.1f,\"reps\":%d,\"runs\":[",
-               bench, c->name, c->n, sorted[nok / 2], sorted[0], (double)rss / 1024.0,
-               (double)rss * 1024.0 / (double)c->n, sb, nok);
+               "\"min_seconds\":%.4f,\"peak_rss_mb\":%.1f,",
+               bench, name, n, sorted[nok / 2], sorted[0], (double)rss / 1024.0);
+        if (!strcmp(bench, "delaunay"))
+            printf("\"peak_rss_bytes_per_site\":%.1f,\"struct_bytes_per_site\":%.1f,"
+                   "\"triangles\":%.0f,",
+                   (double)rss * 1024.0 / (double)n, extra, count);
+        else
+            printf("\"sites\":%.0f,\"checksum\":%.17g,", count, extra);
+        printf("\"reps\":%d,\"runs\":[", nok);
         for (i = 0; i < nok; i++)
             printf("%s%.4f", i ? "," : "", secs[i]);
         printf("]}\n");
     }
     return 0;
+}
+
+/* Delaunay cases go through a file so that the child's RSS is its own. */
+static int measure(const char *bench, const struct dcase *c, int reps)
+{
+    char path[] = "/tmp/vt-bench-XXXXXX";
+    char *args[] = { "vt-bench", "--child", path, NULL };
+    int tfd = mkstemp(path), rc;
+    if (tfd < 0 || (close(tfd), !write_case(path, c))) {
+        fprintf(stderr, "vt-bench: cannot write the case file %s\n", path);
+        return 1;
+    }
+    rc = measure_args(bench, c->name, c->n, args, reps);
+    unlink(path);
+    return rc;
+}
+
+/* ---- sibson cases ------------------------------------------------------------------ */
+
+/*
+ *   random        10^5 uniform random sites (+ the 4 corners of their square), 10^6
+ *                 queries on a 1000 x 1000 raster inside it, in raster order;
+ *   grid          317 x 317 sites on the integer lattice, 10^6 queries on the 0.25-step
+ *                 lattice (on sites, on edges, at the circumcentres of cocircular cells);
+ *   random-order  the `random` queries in a random order.
+ * Timed: the evaluation only (vt_sibson_value per query); site values are a smooth
+ * function of position.
+ */
+static int sibson_child(const char *name)
+{
+    vt_delaunay *dt;
+    vt_sibson *sb;
+    int grid = !strcmp(name, "grid"), shuffled = !strcmp(name, "random-order");
+    size_t ns, i, nq = 1000000;
+    int32_t *xy;
+    double *q, *val, sum = 0, t0 = 0, t1 = 0;
+    uint64_t seed = 7;
+    struct rusage ru;
+    int r = VT_OK;
+    const int32_t ext = 1 << 24;
+
+    if (!grid && !shuffled && strcmp(name, "random"))
+        return 2;
+    ns = grid ? 317 * 317 : 100000 + 4;
+    xy = malloc(2 * ns * sizeof *xy);
+    q = malloc(2 * nq * sizeof *q);
+    if (!xy || !q)
+        return 2;
+    if (grid) {
+        for (i = 0; i < ns; i++)
+            xy[2 * i] = (int32_t)(i % 317), xy[2 * i + 1] = (int32_t)(i / 317);
+        for (i = 0; i < nq; i++)
+            q[2 * i] = 20 + 0.25 * (double)(i % 1000),
+                  q[2 * i + 1] = 20 + 0.25 * (double)(i / 1000);
+    } else {
+        for (i = 0; i < ns - 4; i++) {
+            xy[2 * i] = (int32_t)(splitmix(&seed) % ext);
+            xy[2 * i + 1] = (int32_t)(splitmix(&seed) % ext);
+        }
+        xy[2 * i] = 0, xy[2 * i + 1] = 0, i++;
+        xy[2 * i] = ext - 1, xy[2 * i + 1] = 0, i++;
+        xy[2 * i] = ext - 1, xy[2 * i + 1] = ext - 1, i++;
+        xy[2 * i] = 0, xy[2 * i + 1] = ext - 1;
+        for (i = 0; i < nq; i++) {
+            q[2 * i] = (0.5 + (double)(i % 1000)) * (ext - 1) / 1000.0;
+            q[2 * i + 1] = (0.5 + (double)(i / 1000)) * (ext - 1) / 1000.0;
+        }
+        if (shuffled)
+            for (i = nq; i > 1; i--) {
+                size_t j = (size_t)(splitmix(&seed) % i);
+                double tx = q[2 * (i - 1)], ty = q[2 * (i - 1) + 1];
+                q[2 * (i - 1)] = q[2 * j], q[2 * (i - 1) + 1] = q[2 * j + 1];
+                q[2 * j] = tx, q[2 * j + 1] = ty;
+            }
+    }
+    if ((r = vt_delaunay_create(ns, NULL, &dt)) != VT_OK ||
+        (r = vt_delaunay_insert_batch(dt, ns, xy, NULL, NULL)) != VT_OK)
+        goto out;
+    ns = vt_delaunay_site_count(dt);
+    val = malloc(ns * sizeof *val);
+    for (i = 0; i < ns; i++) {
+        int32_t x, y;
+        vt_delaunay_site(dt, (uint32_t)i, &x, &y);
+        val[i] = 100.0 * (double)x / ext + 0.001 * (double)(x % 97) * (double)(y % 89);
+    }
+    if ((r = vt_sibson_create(dt, NULL, &sb)) != VT_OK)
+        goto out;
+    t0 = now();
+    for (i = 0; i < nq && r == VT_OK; i++) {
+        double v;
+        r = vt_sibson_value(sb, val, 1, q[2 * i], q[2 * i + 1], &v);
+        sum += v;
+    }
+    t1 = now();
+    vt_sibson_destroy(sb);
+    free(val);
+out:
+    getrusage(RUSAGE_SELF, &ru);
+    printf("%.9f %ld %.17g %.17g %d\n", t1 - t0, ru.ru_maxrss, sum, (double)ns, r);
+    vt_delaunay_destroy(dt);
+    free(xy), free(q);
+    return 0;
+}
+
+static int bench_sibson(int argc, char **argv)
+{
+    const char *cases[3] = { "random", "grid", "random-order" };
+    const char *only = NULL;
+    int reps = 5, a, k, rc = 0;
+    for (a = 0; a < argc; a++) {
+        if (!strcmp(argv[a], "--reps") && a + 1 < argc)
+            reps = atoi(argv[++a]);
+        else if (!strcmp(argv[a], "--case") && a + 1 < argc)
+            only = argv[++a];
+        else {
+            fprintf(stderr, "vt-bench sibson: unknown option '%s'\n", argv[a]);
+            return 1;
+        }
+    }
+    if (reps < 3) {
+        fprintf(stderr, "vt-bench: --reps must be at least 3 (medians)\n");
+        return 1;
+    }
+    for (k = 0; k < 3; k++) {
+        char *args[] = { "vt-bench", "--child-sibson", (char *)cases[k], NULL };
+        if (only && strcmp(only, cases[k]))
+            continue;
+        rc |= measure_args("sibson", cases[k], 1000000, args, reps);
+    }
+    return rc;
 }
 
 static void print_meta(void)
@@ -364,6 +494,12 @@ int main(int argc, char **argv)
     }
     if (!strcmp(argv[1], "--child") && argc == 3)
         return child_main(argv[2]);
+    if (!strcmp(argv[1], "--child-sibson") && argc == 3)
+        return sibson_child(argv[2]);
+    if (!strcmp(argv[1], "sibson")) {
+        print_meta();
+        return bench_sibson(argc - 2, argv + 2);
+    }
     if (!strcmp(argv[1], "delaunay")) {
         print_meta();
         return bench_delaunay(argc - 2, argv + 2);

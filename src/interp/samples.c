@@ -1,0 +1,508 @@
+/*
+ * samples.c - sample sets with owners (tiles) and exact change sets.
+ *
+ * After site s is inserted, the Sibson value at q can only change if s becomes one
+ * of q's natural neighbours or q loses one, i.e. if q lies strictly inside the
+ * circumcircle of a triangle destroyed (recorded by the insertion) or created (the
+ * star of s) - outside all of them q's cavity, and hence its canonical value, is
+ * untouched.  A sample whose owner becomes s has s as a natural neighbour, so it is
+ * among those samples too.
+ *
+ * Each circle is scanned through its bounding box: grid samples directly on the
+ * lattice, scattered samples through a uniform bucket grid of about two samples per
+ * bucket.  The bounding box comes from the exact circumcentre (128-bit numerators,
+ * rounded once) padded by far more than its rounding error, and membership is decided
+ * by the exact incircle predicate, so the set is exact.  Samples found inside one
+ * circle are stamped so that overlapping circles report them once.
+ */
+#include "delaunay/dt_internal.h"
+#include "voroterra/sibson.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+struct vt_samples {
+    struct vt_allocator al;
+    size_t n;
+    int grid;
+    uint32_t w, h;       /* grid */
+    uint8_t *valid;      /* grid, may be NULL */
+    double *xy;          /* scattered [2n] */
+    double bx0, by0, bs; /* bucket grid origin and size */
+    size_t gw, gh;
+    uint32_t *bstart, *bidx;
+    uint32_t *owner;
+    uint8_t *cls;                /* CLS_* per sample */
+    uint32_t *seen, *rep, epoch; /* per-update stamps: owner-checked, reported */
+    uint32_t *changed, *moved, *prev;
+    size_t nchanged, nmoved, cap_changed, cap_moved, cap_prev;
+};
+
+void vt_samples_destroy(vt_samples *S)
+{
+    struct vt_allocator al;
+    if (!S)
+        return;
+    al = S->al;
+    vt__free(&al, S->valid);
+    vt__free(&al, S->xy);
+    vt__free(&al, S->bstart);
+    vt__free(&al, S->bidx);
+    vt__free(&al, S->owner);
+    vt__free(&al, S->cls);
+    vt__free(&al, S->seen);
+    vt__free(&al, S->rep);
+    vt__free(&al, S->changed);
+    vt__free(&al, S->moved);
+    vt__free(&al, S->prev);
+    vt__free(&al, S);
+}
+
+size_t vt_samples_count(const vt_samples *S)
+{
+    return S ? S->n : 0;
+}
+
+uint32_t vt_samples_owner(const vt_samples *S, size_t i)
+{
+    return S && i < S->n ? S->owner[i] : VT_NO_SITE;
+}
+
+void vt_samples_position(const vt_samples *S, size_t i, double *x, double *y)
+{
+    if (S->grid) {
+        *x = (double)(i % S->w);
+        *y = (double)(i / S->w);
+    } else {
+        *x = S->xy[2 * i];
+        *y = S->xy[2 * i + 1];
+    }
+}
+
+static int alloc_common(const vt_delaunay *dt, size_t n, const struct vt_allocator *alloc,
+                        vt_samples **out)
+{
+    struct vt_allocator al;
+    vt_samples *S;
+    if (!dt || !out)
+        return VT_E_INVALID;
+    *out = NULL;
+    if (!dt->is2d)
+        return VT_E_DEGENERATE;
+    if (n >= UINT32_MAX)
+        return VT_E_INVALID;
+    vt__allocator_init(&al, alloc);
+    S = vt__alloc(&al, sizeof *S);
+    if (!S)
+        return VT_E_NOMEM;
+    memset(S, 0, sizeof *S);
+    S->al = al;
+    S->n = n;
+    S->owner = vt__alloc(&al, (n + 1) * sizeof *S->owner);
+    S->cls = vt__alloc(&al, n + 1);
+    S->seen = vt__alloc(&al, (n + 1) * sizeof *S->seen);
+    S->rep = vt__alloc(&al, (n + 1) * sizeof *S->rep);
+    if (!S->owner || !S->cls || !S->seen || !S->rep) {
+        vt_samples_destroy(S);
+        return VT_E_NOMEM;
+    }
+    memset(S->seen, 0, (n + 1) * sizeof *S->seen);
+    memset(S->rep, 0, (n + 1) * sizeof *S->rep);
+    *out = S;
+    return VT_OK;
+}
+
+enum { CLS_INSIDE = 0, CLS_HULL = 1, CLS_OUTSIDE = 2, CLS_NODATA = 3 };
+
+static int is_valid(const vt_samples *S, size_t k)
+{
+    return !(S->grid && S->valid && !S->valid[k]);
+}
+
+/* Inside the hull, on its boundary (where Sibson is the 1-D limit along the hull
+ * edge), or outside.  *t is the walk's start and receives its end. */
+static int classify(const vt_delaunay *dt, double x, double y, int32_t *t)
+{
+    const uint32_t *v;
+    int j;
+    int32_t u = vt__locate_q(dt, x, y, *t);
+    if (u < 0 || vt__tri_is_inf(dt, u))
+        return CLS_OUTSIDE;
+    *t = u;
+    v = dt->tri[u].v;
+    for (j = 0; j < 3; j++)
+        if (vt__tri_is_inf(dt, vt__tri_of(vt__twin(dt, 4 * u + j))) &&
+            vt__orient2d_q(dt->pts[v[j]], dt->pts[v[(j + 1) % 3]], x, y) == 0)
+            return CLS_HULL;
+    return CLS_INSIDE;
+}
+
+/* Owners and classes of all samples, in index order, each walk starting where the
+ * previous one ended. */
+static int init_all(vt_samples *S, const vt_delaunay *dt)
+{
+    uint32_t hint = VT_NO_SITE;
+    int32_t t = -1;
+    size_t i;
+    for (i = 0; i < S->n; i++) {
+        double x, y;
+        int r;
+        S->owner[i] = VT_NO_SITE;
+        S->cls[i] = CLS_NODATA;
+        if (!is_valid(S, i))
+            continue;
+        vt_samples_position(S, i, &x, &y);
+        if ((r = vt_delaunay_nearest(dt, x, y, hint, &S->owner[i])) != VT_OK)
+            return r;
+        hint = S->owner[i];
+        S->cls[i] = (uint8_t)classify(dt, x, y, &t);
+    }
+    return VT_OK;
+}
+
+int vt_samples_create_grid(const vt_delaunay *dt, uint32_t w, uint32_t h, const uint8_t *valid,
+                           const struct vt_allocator *alloc, vt_samples **out)
+{
+    vt_samples *S;
+    int r;
+    if (w == 0 || h == 0 || (uint64_t)w * h >= UINT32_MAX || w > VT_COORD_MAX + 1u ||
+        h > VT_COORD_MAX + 1u)
+        return VT_E_INVALID;
+    if ((r = alloc_common(dt, (size_t)w * h, alloc, &S)) != VT_OK)
+        return r;
+    S->grid = 1, S->w = w, S->h = h;
+    if (valid) {
+        S->valid = vt__alloc(&S->al, S->n);
+        if (!S->valid) {
+            vt_samples_destroy(S);
+            return VT_E_NOMEM;
+        }
+        memcpy(S->valid, valid, S->n);
+    }
+    if ((r = init_all(S, dt)) != VT_OK) {
+        vt_samples_destroy(S);
+        return r;
+    }
+    *out = S;
+    return VT_OK;
+}
+
+int vt_samples_create(const vt_delaunay *dt, size_t n, const double *xy,
+                      const struct vt_allocator *alloc, vt_samples **out)
+{
+    vt_samples *S;
+    double minx, miny, maxx, maxy, area;
+    size_t i, nb, pass;
+    int r;
+    if (!xy && n)
+        return VT_E_INVALID;
+    for (i = 0; i < n; i++) {
+        if (!isfinite(xy[2 * i]) || !isfinite(xy[2 * i + 1]))
+            return VT_E_NONFINITE;
+        if (fabs(xy[2 * i]) > 0x1p40 || fabs(xy[2 * i + 1]) > 0x1p40)
+            return VT_E_RANGE;
+    }
+    if ((r = alloc_common(dt, n, alloc, &S)) != VT_OK)
+        return r;
+    S->xy = vt__alloc(&S->al, (2 * n + 1) * sizeof *S->xy);
+    if (!S->xy)
+        goto nomem;
+    for (i = 0; i < 2 * n; i++)
+        S->xy[i] = vt__query_coord(xy[i]);
+    minx = maxx = n ? S->xy[0] : 0;
+    miny = maxy = n ? S->xy[1] : 0;
+    for (i = 1; i < n; i++) {
+        minx = fmin(minx, S->xy[2 * i]), maxx = fmax(maxx, S->xy[2 * i]);
+        miny = fmin(miny, S->xy[2 * i + 1]), maxy = fmax(maxy, S->xy[2 * i + 1]);
+    }
+    /* about two samples per bucket, at most ~4M buckets */
+    area = (maxx - minx) * (maxy - miny);
+    S->bs = sqrt(2.0 * (area > 0 ? area : 1.0) / (double)(n ? n : 1));
+    if (!(S->bs > 0))
+        S->bs = 1;
+    while (((maxx - minx) / S->bs + 1) * ((maxy - miny) / S->bs + 1) > 4e6)
+        S->bs *= 2;
+    S->bx0 = minx, S->by0 = miny;
+    S->gw = (size_t)((maxx - minx) / S->bs) + 1;
+    S->gh = (size_t)((maxy - miny) / S->bs) + 1;
+    nb = S->gw * S->gh;
+    S->bstart = vt__alloc(&S->al, (nb + 1) * sizeof *S->bstart);
+    S->bidx = vt__alloc(&S->al, (n + 1) * sizeof *S->bidx);
+    if (!S->bstart || !S->bidx)
+        goto nomem;
+    memset(S->bstart, 0, (nb + 1) * sizeof *S->bstart);
+    for (pass = 0; pass < 2; pass++) {
+        for (i = 0; i < n; i++) {
+            size_t bx = (size_t)((S->xy[2 * i] - minx) / S->bs);
+            size_t by = (size_t)((S->xy[2 * i + 1] - miny) / S->bs);
+            size_t b = (by < S->gh ? by : S->gh - 1) * S->gw + (bx < S->gw ? bx : S->gw - 1);
+            if (pass == 0)
+                S->bstart[b + 1]++;
+            else
+                S->bidx[S->bstart[b]++] = (uint32_t)i;
+        }
+        if (pass == 0) {
+            for (i = 0; i < nb; i++)
+                S->bstart[i + 1] += S->bstart[i];
+        } else {
+            for (i = nb; i > 0; i--)
+                S->bstart[i] = S->bstart[i - 1];
+            S->bstart[0] = 0;
+        }
+    }
+    if ((r = init_all(S, dt)) != VT_OK) {
+        vt_samples_destroy(S);
+        return r;
+    }
+    *out = S;
+    return VT_OK;
+nomem:
+    vt_samples_destroy(S);
+    return VT_E_NOMEM;
+}
+
+/* Bounding box of the circumcircle of lattice triangle (a, b, c), padded. */
+static void circle_box(struct vt__pt a, struct vt__pt b, struct vt__pt c, double box[4])
+{
+    int64_t bx = (int64_t)b.x - a.x, by = (int64_t)b.y - a.y;
+    int64_t cx = (int64_t)c.x - a.x, cy = (int64_t)c.y - a.y;
+    __int128 b2 = (__int128)bx * bx + (__int128)by * by;
+    __int128 c2 = (__int128)cx * cx + (__int128)cy * cy;
+    __int128 nx = (__int128)cy * b2 - (__int128)by * c2;
+    __int128 ny = (__int128)bx * c2 - (__int128)cx * b2;
+    __int128 d = 2 * ((__int128)bx * cy - (__int128)by * cx);
+    double ox = (double)nx / (double)d, oy = (double)ny / (double)d; /* relative to a */
+    double r = sqrt(ox * ox + oy * oy);
+    double pad = 1e-9 * (r + fabs(ox) + fabs(oy)) + 1e-9;
+    box[0] = a.x + ox - r - pad, box[1] = a.y + oy - r - pad;
+    box[2] = a.x + ox + r + pad, box[3] = a.y + oy + r + pad;
+}
+
+static int push(const struct vt_allocator *al, uint32_t **arr, size_t *n, size_t *cap, uint32_t v)
+{
+    if (*n == *cap) {
+        int r = vt__grow(al, (void **)arr, cap, *n + 1, sizeof **arr);
+        if (r != VT_OK)
+            return r;
+    }
+    (*arr)[(*n)++] = v;
+    return VT_OK;
+}
+
+/* Report sample k as changed (once per update). */
+static int report(vt_samples *S, uint32_t k)
+{
+    if (S->rep[k] == S->epoch)
+        return VT_OK;
+    S->rep[k] = S->epoch;
+    return push(&S->al, &S->changed, &S->nchanged, &S->cap_changed, k);
+}
+
+/* Owner check of sample k against the new site (once per update). */
+static int check_owner(vt_samples *S, const vt_delaunay *dt, uint32_t site, uint32_t k)
+{
+    uint32_t o = S->owner[k];
+    double qx, qy;
+    int c, r;
+    if (S->seen[k] == S->epoch)
+        return VT_OK;
+    S->seen[k] = S->epoch;
+    vt_samples_position(S, k, &qx, &qy);
+    c = vt__closer_q(dt->pts[site], dt->pts[o], qx, qy);
+    if (c < 0 || (c == 0 && vt__pt_less(dt->pts[site], dt->pts[o]))) {
+        size_t n = S->nmoved;
+        if ((r = push(&S->al, &S->moved, &n, &S->cap_moved, k)) != VT_OK)
+            return r;
+        n = S->nmoved;
+        if ((r = push(&S->al, &S->prev, &n, &S->cap_prev, o)) != VT_OK)
+            return r;
+        S->nmoved = n;
+        S->owner[k] = site;
+    }
+    return VT_OK;
+}
+
+/* Visit the samples whose positions lie in box[4] (xmin, ymin, xmax, ymax):
+ * fn(S, dt, site, v, k) for each. */
+typedef int (*visit_fn)(vt_samples *S, const vt_delaunay *dt, uint32_t site, const uint32_t v[3],
+                        uint32_t k);
+
+static int visit_box(vt_samples *S, const vt_delaunay *dt, uint32_t site, const uint32_t v[3],
+                     const double box[4], visit_fn fn)
+{
+    int r;
+    if (S->grid) {
+        double x0 = ceil(box[0]), y0 = ceil(box[1]), x1 = floor(box[2]), y1 = floor(box[3]);
+        size_t cx0, cx1, ry0, ry1, row, col;
+        if (x1 < 0 || y1 < 0 || x0 > (double)(S->w - 1) || y0 > (double)(S->h - 1))
+            return VT_OK;
+        cx0 = x0 < 0 ? 0 : (size_t)x0, ry0 = y0 < 0 ? 0 : (size_t)y0;
+        cx1 = x1 > (double)(S->w - 1) ? S->w - 1 : (size_t)x1;
+        ry1 = y1 > (double)(S->h - 1) ? S->h - 1 : (size_t)y1;
+        for (row = ry0; row <= ry1; row++)
+            for (col = cx0; col <= cx1; col++) {
+                size_t k = row * S->w + col;
+                if (is_valid(S, k) && (r = fn(S, dt, site, v, (uint32_t)k)) != VT_OK)
+                    return r;
+            }
+    } else {
+        double fx0 = floor((box[0] - S->bx0) / S->bs), fy0 = floor((box[1] - S->by0) / S->bs);
+        double fx1 = floor((box[2] - S->bx0) / S->bs), fy1 = floor((box[3] - S->by0) / S->bs);
+        size_t bx0, bx1, by0, by1, bx, by;
+        if (fx1 < 0 || fy1 < 0 || fx0 > (double)(S->gw - 1) || fy0 > (double)(S->gh - 1))
+            return VT_OK;
+        bx0 = fx0 < 0 ? 0 : (size_t)fx0, by0 = fy0 < 0 ? 0 : (size_t)fy0;
+        bx1 = fx1 > (double)(S->gw - 1) ? S->gw - 1 : (size_t)fx1;
+        by1 = fy1 > (double)(S->gh - 1) ? S->gh - 1 : (size_t)fy1;
+        for (by = by0; by <= by1; by++)
+            for (bx = bx0; bx <= bx1; bx++) {
+                size_t bkt = by * S->gw + bx, j;
+                for (j = S->bstart[bkt]; j < S->bstart[bkt + 1]; j++) {
+                    uint32_t k = S->bidx[j];
+                    double qx = S->xy[2 * k], qy = S->xy[2 * k + 1];
+                    if (qx < box[0] || qx > box[2] || qy < box[1] || qy > box[3])
+                        continue;
+                    if ((r = fn(S, dt, site, v, k)) != VT_OK)
+                        return r;
+                }
+            }
+    }
+    return VT_OK;
+}
+
+/* (a) strictly inside the circumcircle of created triangle v: the new site is a
+ * natural neighbour, so an interior sample's value changes; any sample's owner may. */
+static int in_circle_fn(vt_samples *S, const vt_delaunay *dt, uint32_t site, const uint32_t v[3],
+                        uint32_t k)
+{
+    double qx, qy;
+    int r;
+    if (S->seen[k] == S->epoch)
+        return VT_OK; /* already found inside an earlier created circle */
+    vt_samples_position(S, k, &qx, &qy);
+    if (vt__incircle_q(dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]], qx, qy) <= 0)
+        return VT_OK;
+    if (S->cls[k] == CLS_INSIDE && (r = report(S, k)) != VT_OK)
+        return r;
+    return check_owner(S, dt, site, k);
+}
+
+/* (b) on the open segment v[0]-v[1] of a created hull edge: the 1-D value changes. */
+static int on_segment_fn(vt_samples *S, const vt_delaunay *dt, uint32_t site, const uint32_t v[3],
+                         uint32_t k)
+{
+    struct vt__pt a = dt->pts[v[0]], b = dt->pts[v[1]];
+    double qx, qy;
+    (void)site;
+    vt_samples_position(S, k, &qx, &qy);
+    if (vt__orient2d_q(a, b, qx, qy) != 0)
+        return VT_OK;
+    /* Collinear, so q = a + t (b - a): both terms of each dot product below have the
+     * sign of t (resp. 1 - t), and rounding cannot flip the sign of a sum of terms of
+     * one sign - the test is exact. */
+    if (!((qx - a.x) * ((double)b.x - a.x) + (qy - a.y) * ((double)b.y - a.y) > 0 &&
+          (b.x - qx) * ((double)b.x - a.x) + (b.y - qy) * ((double)b.y - a.y) > 0))
+        return VT_OK;
+    S->cls[k] = CLS_HULL;
+    return report(S, k);
+}
+
+/* (c) exactly at the new site: the value becomes the site's own. */
+static int at_site_fn(vt_samples *S, const vt_delaunay *dt, uint32_t site, const uint32_t v[3],
+                      uint32_t k)
+{
+    double qx, qy;
+    int r;
+    (void)v;
+    vt_samples_position(S, k, &qx, &qy);
+    if (qx != dt->pts[site].x || qy != dt->pts[site].y)
+        return VT_OK;
+    if ((r = report(S, k)) != VT_OK)
+        return r;
+    return check_owner(S, dt, site, k);
+}
+
+static int cmp_u32(const void *a, const void *b)
+{
+    uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
+    return (x > y) - (x < y);
+}
+
+int vt_samples_update(vt_samples *S, const vt_delaunay *dt, uint32_t site, const uint32_t **changed,
+                      size_t *nchanged, const uint32_t **moved, const uint32_t **prev,
+                      size_t *nmoved)
+{
+    int32_t e0, e;
+    size_t k;
+    int r;
+    double box[4];
+    const uint32_t none[3] = { 0, 0, 0 };
+
+    if (!S || !dt || site >= dt->npts || dt->vedge[site] < 0)
+        return VT_E_INVALID;
+    S->nchanged = S->nmoved = 0;
+    if (++S->epoch == 0) {
+        memset(S->seen, 0, (S->n + 1) * sizeof *S->seen);
+        memset(S->rep, 0, (S->n + 1) * sizeof *S->rep);
+        S->epoch = 1;
+    }
+    if (dt->last_kind == 2) {
+        /* The hull grew: classes and owners may change anywhere outside the old
+         * hull, which no bounded scan covers.  Re-examine every sample (the encoder
+         * never inserts outside the hull of its first level). */
+        int32_t t = -1;
+        for (k = 0; k < S->n; k++) {
+            double x, y;
+            int c;
+            if (!is_valid(S, k))
+                continue;
+            vt_samples_position(S, k, &x, &y);
+            c = classify(dt, x, y, &t);
+            if (c != S->cls[k] && c != CLS_OUTSIDE && (r = report(S, (uint32_t)k)) != VT_OK)
+                return r;
+            S->cls[k] = (uint8_t)c;
+            if ((r = check_owner(S, dt, site, (uint32_t)k)) != VT_OK)
+                return r;
+        }
+    }
+    /* Created triangles: the star of the new site. */
+    e0 = e = dt->vedge[site];
+    do {
+        const uint32_t *v = dt->tri[vt__tri_of(e)].v;
+        if (v[0] != VT__INF && v[1] != VT__INF && v[2] != VT__INF) {
+            circle_box(dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]], box);
+            if ((r = visit_box(S, dt, site, v, box, in_circle_fn)) != VT_OK)
+                return r;
+        } else {
+            /* a created hull edge: the finite edge of this infinite triangle */
+            int j = v[0] == VT__INF ? 0 : v[1] == VT__INF ? 1 : 2;
+            uint32_t seg[3];
+            struct vt__pt a, b;
+            seg[0] = v[(j + 1) % 3], seg[1] = v[(j + 2) % 3], seg[2] = VT__INF;
+            a = dt->pts[seg[0]], b = dt->pts[seg[1]];
+            box[0] = a.x < b.x ? a.x : b.x, box[2] = a.x < b.x ? b.x : a.x;
+            box[1] = a.y < b.y ? a.y : b.y, box[3] = a.y < b.y ? b.y : a.y;
+            if ((r = visit_box(S, dt, site, seg, box, on_segment_fn)) != VT_OK)
+                return r;
+        }
+        e = vt__he_rot_ccw(dt, e);
+    } while (e != e0);
+    box[0] = box[2] = dt->pts[site].x;
+    box[1] = box[3] = dt->pts[site].y;
+    if ((r = visit_box(S, dt, site, none, box, at_site_fn)) != VT_OK)
+        return r;
+
+    qsort(S->changed, S->nchanged, sizeof *S->changed, cmp_u32);
+    if (changed)
+        *changed = S->changed;
+    if (nchanged)
+        *nchanged = S->nchanged;
+    if (moved)
+        *moved = S->moved;
+    if (prev)
+        *prev = S->prev;
+    if (nmoved)
+        *nmoved = S->nmoved;
+    return VT_OK;
+}
