@@ -25,11 +25,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-struct vt__frame {
-    int32_t t;
-    uint8_t base, k, nk;
-};
-
 static void set_err(vt_delaunay *dt, const char *fmt, ...)
 {
     va_list ap;
@@ -84,8 +79,7 @@ void vt_delaunay_destroy(vt_delaunay *dt)
     vt__free(al, dt->pending);
     vt__free(al, dt->phash);
     vt__free(al, dt->bnd);
-    vt__free(al, dt->cav);
-    vt__free(al, dt->stack);
+    vt__cavity_free(al, &dt->cv);
     {
         struct vt_allocator a = *al;
         vt__free(&a, dt);
@@ -180,82 +174,39 @@ int32_t vt__start_tri(const vt_delaunay *dt, uint32_t v)
     return dt->last_tri; /* unreachable in a valid 2-D mesh */
 }
 
-/* Visibility walk for a lattice point.  Returns a finite triangle containing p
- * (closed) - with *dup set to a vertex equal to p, if any - or an infinite triangle
- * in conflict with p; -1 if the walk exceeds its safety bound (a broken mesh). */
+static int side_i(const vt_delaunay *dt, uint32_t a, uint32_t b, const void *q)
+{
+    return vt__orient2d_i(dt->pts[a], dt->pts[b], *(const struct vt__pt *)q);
+}
+
+static int side_q(const vt_delaunay *dt, uint32_t a, uint32_t b, const void *q)
+{
+    const double *xy = q;
+    return vt__orient2d_q(dt->pts[a], dt->pts[b], xy[0], xy[1]);
+}
+
+/* Locate a lattice point: vt__walk, plus *dup set to a vertex equal to p if the
+ * containing triangle has one. */
 static int32_t locate_i(const vt_delaunay *dt, struct vt__pt p, int32_t t, uint32_t *dup)
 {
-    int32_t came = -1;
-    size_t steps = 0, limit = 4 * dt->ntri + 64;
-    uint32_t rnd = 0x9E3779B9u;
-
-    for (;;) {
-        const uint32_t *v = dt->tri[t].v;
-        int32_t next = -1;
-        int k, j0;
-        rnd = rnd * 1664525u + 1013904223u;
-        j0 = (int)(rnd >> 30) % 3; /* stochastic edge order (Devillers et al. 2002) */
-        for (k = 0; k < 3; k++) {
-            int j = (j0 + k) % 3;
-            int32_t e = 4 * t + j;
-            if (e == came)
-                continue;
-            if (vt__orient2d_i(site_pt(dt, v[j]), site_pt(dt, v[(j + 1) % 3]), p) < 0) {
-                next = vt__twin(dt, e);
-                break;
-            }
-        }
-        if (next < 0) {
-            int j;
-            for (j = 0; j < 3; j++)
-                if (vt__pt_eq(site_pt(dt, v[j]), p))
-                    *dup = v[j];
-            return t;
-        }
-        t = vt__tri_of(next);
-        came = next;
-        if (vt__tri_is_inf(dt, t))
-            return t;
-        if (++steps > limit)
-            return -1;
-    }
+    int j;
+    t = vt__walk(dt, t, side_i, &p);
+    if (t >= 0 && !vt__tri_is_inf(dt, t))
+        for (j = 0; j < 3; j++)
+            if (vt__pt_eq(site_pt(dt, dt->tri[t].v[j]), p))
+                *dup = dt->tri[t].v[j];
+    return t;
 }
 
 int32_t vt__locate_q(const vt_delaunay *dt, double qx, double qy, int32_t t)
 {
-    int32_t came = -1;
-    size_t steps = 0, limit = 4 * dt->ntri + 64;
-    uint32_t rnd = 0x9E3779B9u;
-
+    double q[2];
     if (!dt->is2d)
         return -1;
     if (t < 0 || vt__tri_is_inf(dt, t))
         t = dt->last_tri;
-    for (;;) {
-        const uint32_t *v = dt->tri[t].v;
-        int32_t next = -1;
-        int k, j0;
-        rnd = rnd * 1664525u + 1013904223u;
-        j0 = (int)(rnd >> 30) % 3;
-        for (k = 0; k < 3; k++) {
-            int j = (j0 + k) % 3;
-            int32_t e = 4 * t + j;
-            if (e == came)
-                continue;
-            if (vt__orient2d_q(site_pt(dt, v[j]), site_pt(dt, v[(j + 1) % 3]), qx, qy) < 0) {
-                next = vt__twin(dt, e);
-                break;
-            }
-        }
-        if (next < 0)
-            return t;
-        t = vt__tri_of(next);
-        came = next;
-        if (vt__tri_is_inf(dt, t))
-            return t;
-        if (++steps > limit)
-            return -1;
-    }
+    q[0] = qx, q[1] = qy;
+    return vt__walk(dt, t, side_q, q);
 }
 
 /* ---- conflict test ---------------------------------------------------------------- */
@@ -269,9 +220,10 @@ static int strictly_between(struct vt__pt a, struct vt__pt b, struct vt__pt p)
     return t1 > 0 && t2 > 0;
 }
 
-static int in_conflict(const vt_delaunay *dt, int32_t t, struct vt__pt p)
+static int in_conflict(const vt_delaunay *dt, int32_t t, const void *q)
 {
     const uint32_t *v = dt->tri[t].v;
+    struct vt__pt p = *(const struct vt__pt *)q;
     int k, o;
     if (v[0] != VT__INF && v[1] != VT__INF && v[2] != VT__INF)
         return vt__incircle_sos(site_pt(dt, v[0]), site_pt(dt, v[1]), site_pt(dt, v[2]), p) > 0;
@@ -287,43 +239,47 @@ static int in_conflict(const vt_delaunay *dt, int32_t t, struct vt__pt p)
 
 /* ---- insertion ------------------------------------------------------------------- */
 
-static int grow_scratch(vt_delaunay *dt, size_t ncav, size_t nbnd)
+int vt__cavity_reserve(const struct vt_allocator *al, struct vt__cavity *cv, size_t n)
 {
-    int r = vt__grow(&dt->al, (void **)&dt->cav, &dt->cap_cav, ncav, sizeof *dt->cav);
-    if (r == VT_OK)
-        r = vt__grow(&dt->al, (void **)&dt->stack, &dt->cap_stack, ncav, sizeof *dt->stack);
-    if (r == VT_OK)
-        r = vt__grow(&dt->al, (void **)&dt->bnd, &dt->cap_bnd, nbnd, sizeof *dt->bnd);
-    return r;
+    size_t c1 = cv->cap, c2 = cv->cap;
+    int r;
+    if (n <= cv->cap && n + 2 <= cv->cap_bnd)
+        return VT_OK;
+    if ((r = vt__grow(al, (void **)&cv->tri, &c1, n, sizeof *cv->tri)) != VT_OK ||
+        (r = vt__grow(al, (void **)&cv->stack, &c2, n, sizeof *cv->stack)) != VT_OK ||
+        (r = vt__grow(al, (void **)&cv->bnd, &cv->cap_bnd, n + 2, sizeof *cv->bnd)) != VT_OK)
+        return r;
+    cv->cap = c1 < c2 ? c1 : c2;
+    return VT_OK;
 }
 
-/* The cavity search will test the neighbours of t next: start their (random, when
- * the encoder inserts in error order) memory loads together rather than one after
- * the other. */
-static inline void prefetch_neighbours(const vt_delaunay *dt, int32_t t)
+void vt__cavity_free(const struct vt_allocator *al, struct vt__cavity *cv)
 {
-#if defined(__GNUC__)
-    const int32_t *n = dt->tri[t].n;
-    __builtin_prefetch(&dt->tri[n[0] >> 2]);
-    __builtin_prefetch(&dt->tri[n[1] >> 2]);
-    __builtin_prefetch(&dt->tri[n[2] >> 2]);
-#else
-    (void)dt, (void)t;
-#endif
+    vt__free(al, cv->tri);
+    vt__free(al, cv->stack);
+    vt__free(al, cv->bnd);
+    memset(cv, 0, sizeof *cv);
+}
+
+static int grow_scratch(vt_delaunay *dt, size_t n)
+{
+    int r = vt__cavity_reserve(&dt->al, &dt->cv, n);
+    if (r == VT_OK)
+        r = vt__grow(&dt->al, (void **)&dt->bnd, &dt->cap_bnd, n + 2, sizeof *dt->bnd);
+    return r;
 }
 
 /* Insert site `id` (position already in pts) into the 2-D mesh. */
 static int insert_site(vt_delaunay *dt, uint32_t id, int32_t start, uint32_t *dup)
 {
     struct vt__pt p = dt->pts[id];
+    struct vt__cavity *cv = &dt->cv;
     uint32_t d = VT__INF;
-    size_t ncav = 0, nb = 0, sp = 0, i;
+    size_t ncav, nb, i;
     int32_t t;
     int r;
 
     if ((r = reserve_tris(dt, 2)) != VT_OK)
-        return r;
-    if (dt->cap_cav < 64 && (r = grow_scratch(dt, 64, 64)) != VT_OK)
         return r;
     if (start < 0 || vt__tri_is_inf(dt, start))
         start = dt->last_tri;
@@ -336,65 +292,36 @@ static int insert_site(vt_delaunay *dt, uint32_t id, int32_t start, uint32_t *du
         *dup = d;
         return VT_E_DUPLICATE;
     }
-
-    /* Depth-first cavity search.  No visited marks are needed: with exact predicates
-     * the cavity's dual graph is a tree, and each triangle is entered through one
-     * edge and never looks back through it.  A non-conflict triangle adjacent to the
-     * cavity along two edges is simply tested twice (same answer).  A broken mesh
-     * cannot loop forever: the cavity may not outgrow the mesh. */
-    dt->cav[ncav++] = (uint32_t)t;
-    prefetch_neighbours(dt, t);
-    dt->stack[sp].t = t, dt->stack[sp].base = 2, dt->stack[sp].k = 0, dt->stack[sp].nk = 3;
-    sp++;
-    while (sp) {
-        struct vt__frame *f = &dt->stack[sp - 1];
-        int32_t e, te, u;
-        if (f->k == f->nk) {
-            sp--;
-            continue;
-        }
-        e = 4 * f->t + (f->base + 1 + f->k) % 3;
-        f->k++;
-        te = vt__twin(dt, e);
-        u = vt__tri_of(te);
-        if (ncav + 3 > dt->cap_cav || nb + 1 > dt->cap_bnd) {
-            if ((r = grow_scratch(dt, 2 * dt->cap_cav, 2 * dt->cap_bnd)) != VT_OK)
-                goto fail;
-        }
-        if (in_conflict(dt, u, p)) {
-            if (ncav >= dt->ntri) {
-                set_err(dt, "cavity larger than the mesh (broken mesh)");
-                return VT_E_CHECK;
-            }
-            dt->cav[ncav++] = (uint32_t)u;
-            prefetch_neighbours(dt, u);
-            dt->stack[sp].t = u, dt->stack[sp].base = (uint8_t)(te & 3);
-            dt->stack[sp].k = 0, dt->stack[sp].nk = 2;
-            sp++;
-            continue;
-        }
-        dt->bnd[nb].org = vt__org(dt, e);
-        dt->bnd[nb].dst = vt__org(dt, vt__he_next(e));
-        dt->bnd[nb].out = te;
-        nb++;
+    if ((r = vt__cavity(dt, &dt->al, t, in_conflict, &p, cv)) != VT_OK) {
+        if (r == VT_E_CHECK)
+            set_err(dt, "cavity of %zu triangles has %zu boundary edges (broken mesh)", cv->ntri,
+                    cv->nb);
+        return r;
+    }
+    ncav = cv->ntri, nb = cv->nb;
+    /* Read the boundary before its triangles' slots are rewritten; this is the last
+     * step that can fail, and nothing has been modified yet. */
+    if ((r = grow_scratch(dt, ncav)) != VT_OK)
+        return r;
+    for (i = 0; i < nb; i++) {
+        int32_t e = cv->bnd[i];
+        dt->bnd[i].org = vt__org(dt, e);
+        dt->bnd[i].dst = vt__org(dt, vt__he_next(e));
+        dt->bnd[i].out = vt__twin(dt, e);
     }
 
-    if (nb != ncav + 2) {
-        set_err(dt, "cavity of %zu triangles has %zu boundary edges", ncav, nb);
-        return VT_E_CHECK;
-    }
     /* Retriangulate: slot i gets the triangle (org_i, dst_i, p). */
     dt->last_kind = vt__tri_is_inf(dt, t) ? 2 : 0;
     for (i = 0; i < ncav; i++) {
-        if (!vt__tri_is_inf(dt, (int32_t)dt->cav[i]))
+        if (!vt__tri_is_inf(dt, (int32_t)cv->tri[i]))
             dt->nfinite--;
         else if (dt->last_kind == 0)
             dt->last_kind = 1; /* an infinite triangle in conflict: p is on a hull edge */
     }
-    dt->cav[ncav] = (uint32_t)new_tri(dt);
-    dt->cav[ncav + 1] = (uint32_t)new_tri(dt);
+    cv->tri[ncav] = (uint32_t)new_tri(dt);
+    cv->tri[ncav + 1] = (uint32_t)new_tri(dt);
     for (i = 0; i < nb; i++) {
-        int32_t s = (int32_t)dt->cav[i];
+        int32_t s = (int32_t)cv->tri[i];
         const struct vt__boundary *b = &dt->bnd[i];
         set_tri(dt, s, b->org, b->dst, id);
         link(dt, 4 * s, b->out);
@@ -408,9 +335,9 @@ static int insert_site(vt_delaunay *dt, uint32_t id, int32_t start, uint32_t *du
     /* Link the fan and refresh vedge, preferring half-edges of finite triangles so
      * that vt__start_tri() rarely has to rotate: org_i is the origin of edge 0 of
      * triangle i and of edge 1 of triangle i-1. */
-    dt->vedge[id] = 4 * (int32_t)dt->cav[0] + 2;
+    dt->vedge[id] = 4 * (int32_t)cv->tri[0] + 2;
     for (i = 0; i < nb; i++) {
-        int32_t s = (int32_t)dt->cav[i], s2 = (int32_t)dt->cav[(i + 1) % nb];
+        int32_t s = (int32_t)cv->tri[i], s2 = (int32_t)cv->tri[(i + 1) % nb];
         uint32_t o2 = dt->bnd[(i + 1) % nb].org;
         link(dt, 4 * s + 1, 4 * s2 + 2);
         if (dt->bnd[i].org != VT__INF && dt->bnd[i].dst != VT__INF)
@@ -419,9 +346,6 @@ static int insert_site(vt_delaunay *dt, uint32_t id, int32_t start, uint32_t *du
             dt->vedge[o2] = dt->bnd[(i + 1) % nb].dst != VT__INF ? 4 * s2 : 4 * s + 1;
     }
     return VT_OK;
-
-fail:
-    return r;
 }
 
 /* ---- pending sites (fewer than three non-collinear) -------------------------------- */
@@ -504,7 +428,7 @@ static int promote(vt_delaunay *dt, uint32_t id)
 
     if ((r = reserve_tris(dt, 4 + 2 * dt->npending)) != VT_OK)
         return r;
-    if ((r = grow_scratch(dt, 64, 64)) != VT_OK)
+    if ((r = grow_scratch(dt, 64)) != VT_OK)
         return r;
     if (rest) {
         k = vt__alloc(&dt->al, rest * sizeof *k);
@@ -646,7 +570,7 @@ int vt_delaunay_insert_batch(vt_delaunay *dt, size_t n, const int32_t *xy, uint3
     /* Triangles: 2(n+1) - 4 in all for n sites; reserve once. */
     if ((r = reserve_tris(dt, 2 * n + 8)) != VT_OK)
         goto out;
-    if ((r = grow_scratch(dt, 64, 64)) != VT_OK)
+    if ((r = grow_scratch(dt, 64)) != VT_OK)
         goto out;
     if (ids)
         for (i = 0; i < n; i++)
@@ -1029,5 +953,6 @@ size_t vt_delaunay_memory(const vt_delaunay *dt)
     return sizeof *dt + dt->cap_pts * sizeof *dt->pts + dt->cap_vedge * sizeof *dt->vedge +
            dt->cap_tri * sizeof *dt->tri + dt->cap_pending * sizeof *dt->pending +
            dt->cap_phash * sizeof *dt->phash + dt->cap_bnd * sizeof *dt->bnd +
-           dt->cap_cav * sizeof *dt->cav + dt->cap_stack * sizeof *dt->stack;
+           dt->cv.cap * (sizeof *dt->cv.tri + sizeof *dt->cv.stack) +
+           dt->cv.cap_bnd * sizeof *dt->cv.bnd;
 }

@@ -41,6 +41,21 @@ struct vt__tri {
     int32_t n[4];  /* twin half-edge of half-edge 4t+i; n[3] unused */
 };
 
+/* One frame of the depth-first cavity search: triangle t, entered through local
+ * edge `base` (the root has base 2 and visits all three edges), k of nk visited. */
+struct vt__frame {
+    int32_t t;
+    uint8_t base, k, nk;
+};
+
+/* Scratch of a cavity search (see vt__cavity below). */
+struct vt__cavity {
+    uint32_t *tri;           /* [ntri] the cavity, root first */
+    struct vt__frame *stack; /* [cap] */
+    int32_t *bnd;            /* [nb] boundary half-edges (inside the cavity), CCW */
+    size_t ntri, nb, cap, cap_bnd;
+};
+
 struct vt__boundary {
     uint32_t org, dst; /* boundary edge org -> dst, cavity on its left */
     int32_t out;       /* the twin half-edge outside the cavity */
@@ -67,10 +82,7 @@ struct vt_delaunay {
     /* scratch of one insertion */
     struct vt__boundary *bnd;
     size_t cap_bnd;
-    uint32_t *cav; /* cavity triangles (and the two new slots) */
-    size_t cap_cav;
-    struct vt__frame *stack;
-    size_t cap_stack;
+    struct vt__cavity cv; /* cavity search scratch; cv.tri also holds the two new slots */
 
     /* Where the last successful insertion landed: 0 strictly inside the hull,
      * 1 on a hull edge (the hull keeps its shape), 2 outside (the hull grew).  The
@@ -114,10 +126,126 @@ static inline int32_t vt__he_rot_ccw(const struct vt_delaunay *dt, int32_t e)
     return vt__twin(dt, vt__he_prev(e));
 }
 
-/* Walk to the triangle containing the double-precision point (qx, qy) (already
- * normalised with vt__query_coord), starting at triangle `start` (or -1).  Returns a
- * finite triangle containing the point (closed), or an infinite triangle whose hull
- * edge has the point strictly on its outer side.  Returns -1 if degenerate. */
+/*
+ * Remembering stochastic visibility walk (Devillers, Pion, Teillaud 2002) from
+ * triangle t (finite): cross any edge that has the target strictly on its right,
+ * never back through the edge just crossed, trying the edges in a pseudo-random
+ * order.  `side(dt, a, b, q)` is the exact orientation of the target against the edge
+ * a -> b.  Returns a finite triangle containing the target (closed) or the infinite
+ * triangle of a hull edge that sees it strictly; -1 after a safety bound that only a
+ * broken mesh can reach (the walk is acyclic in a Delaunay triangulation:
+ * Edelsbrunner 1990).  static inline so that each caller's predicate is inlined.
+ */
+typedef int (*vt__side_fn)(const struct vt_delaunay *dt, uint32_t a, uint32_t b, const void *q);
+
+static inline int32_t vt__walk(const struct vt_delaunay *dt, int32_t t, vt__side_fn side,
+                               const void *q)
+{
+    int32_t came = -1;
+    size_t steps = 0, limit = 4 * dt->ntri + 64;
+    uint32_t rnd = 0x9E3779B9u;
+    for (;;) {
+        const uint32_t *v = dt->tri[t].v;
+        int32_t next = -1;
+        int k, j0;
+        rnd = rnd * 1664525u + 1013904223u;
+        j0 = (int)(rnd >> 30) % 3;
+        for (k = 0; k < 3; k++) {
+            int j = (j0 + k) % 3;
+            int32_t e = 4 * t + j;
+            if (e == came)
+                continue;
+            if (side(dt, v[j], v[(j + 1) % 3], q) < 0) {
+                next = vt__twin(dt, e);
+                break;
+            }
+        }
+        if (next < 0)
+            return t;
+        t = vt__tri_of(next);
+        came = next;
+        if (vt__tri_is_inf(dt, t))
+            return t;
+        if (++steps > limit)
+            return -1;
+    }
+}
+
+/* Grow the cavity scratch to hold `n` triangles and n + 2 boundary edges. */
+int vt__cavity_reserve(const struct vt_allocator *al, struct vt__cavity *cv, size_t n);
+void vt__cavity_free(const struct vt_allocator *al, struct vt__cavity *cv);
+
+/*
+ * The cavity of a target: the triangles in conflict with it, grown depth first from
+ * triangle t0 (which must be in conflict), visiting each triangle's edges CCW from
+ * the edge it was entered by.  With exact predicates the cavity is a topological
+ * disk without interior vertices - its dual graph is a tree - so no visited marks are
+ * needed, each triangle is entered once, and the boundary half-edges come out in CCW
+ * order, each starting where the previous one ends (a non-conflict neighbour along
+ * two edges is just tested twice).  The neighbours of each cavity triangle are
+ * prefetched together: in error-order insertion they are random memory.
+ * @return VT_OK, VT_E_NOMEM, VT_E_CHECK (a cavity larger than the mesh or whose
+ *         boundary is not ntri + 2 edges: a broken mesh).
+ */
+typedef int (*vt__conflict_fn)(const struct vt_delaunay *dt, int32_t t, const void *q);
+
+static inline int vt__cavity(const struct vt_delaunay *dt, const struct vt_allocator *al,
+                             int32_t t0, vt__conflict_fn conflict, const void *q,
+                             struct vt__cavity *cv)
+{
+    size_t sp = 0;
+    int r;
+    if (cv->cap < 64 && (r = vt__cavity_reserve(al, cv, 64)) != VT_OK)
+        return r;
+    cv->ntri = cv->nb = 0;
+    cv->tri[cv->ntri++] = (uint32_t)t0;
+#if defined(__GNUC__)
+    __builtin_prefetch(&dt->tri[dt->tri[t0].n[0] >> 2]);
+    __builtin_prefetch(&dt->tri[dt->tri[t0].n[1] >> 2]);
+    __builtin_prefetch(&dt->tri[dt->tri[t0].n[2] >> 2]);
+#endif
+    cv->stack[0].t = t0, cv->stack[0].base = 2, cv->stack[0].k = 0, cv->stack[0].nk = 3;
+    sp = 1;
+    while (sp) {
+        struct vt__frame *f = &cv->stack[sp - 1];
+        int32_t e, te, u;
+        if (f->k == f->nk) {
+            sp--;
+            continue;
+        }
+        e = 4 * f->t + (f->base + 1 + f->k) % 3;
+        f->k++;
+        te = vt__twin(dt, e);
+        u = vt__tri_of(te);
+        if (cv->ntri + 3 > cv->cap || cv->nb + 1 > cv->cap_bnd) {
+            if ((r = vt__cavity_reserve(al, cv, 2 * cv->cap)) != VT_OK)
+                return r;
+        }
+        if (conflict(dt, u, q)) {
+            if (cv->ntri >= dt->ntri)
+                return VT_E_CHECK;
+            cv->tri[cv->ntri++] = (uint32_t)u;
+#if defined(__GNUC__)
+            {
+                const int32_t *n = dt->tri[u].n;
+                __builtin_prefetch(&dt->tri[n[0] >> 2]);
+                __builtin_prefetch(&dt->tri[n[1] >> 2]);
+                __builtin_prefetch(&dt->tri[n[2] >> 2]);
+            }
+#endif
+            cv->stack[sp].t = u, cv->stack[sp].base = (uint8_t)(te & 3);
+            cv->stack[sp].k = 0, cv->stack[sp].nk = 2;
+            sp++;
+            continue;
+        }
+        cv->bnd[cv->nb++] = e;
+    }
+    return cv->nb == cv->ntri + 2 ? VT_OK : VT_E_CHECK;
+}
+
+/* vt__walk to the double-precision point (qx, qy) (already normalised with
+ * vt__query_coord) from triangle `start` (-1 or infinite: the last inserted
+ * triangle); -1 if degenerate or broken. */
 int32_t vt__locate_q(const struct vt_delaunay *dt, double qx, double qy, int32_t start);
 
 /* Canonical owner (nearest site, ties to the smallest (x, y)) of the normalised

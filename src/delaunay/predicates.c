@@ -37,6 +37,22 @@ void vt__pred_stats_get(struct vt__pred_stats *out)
 #define ICC_ERRBOUND_A ((10.0 + 96.0 * DBL_EPSILON / 2) * (DBL_EPSILON / 2))
 #define TWO_POW_53 9007199254740992.0
 
+/* Shewchuk's incircle in double from the differences to d, and its permanent (the
+ * same sum with absolute values) for the error bound. */
+static inline double incircle_approx(double adx, double ady, double bdx, double bdy, double cdx,
+                                     double cdy, double *perm)
+{
+    double bdxcdy = bdx * cdy, cdxbdy = cdx * bdy;
+    double cdxady = cdx * ady, adxcdy = adx * cdy;
+    double adxbdy = adx * bdy, bdxady = bdx * ady;
+    double alift = adx * adx + ady * ady;
+    double blift = bdx * bdx + bdy * bdy;
+    double clift = cdx * cdx + cdy * cdy;
+    *perm = (fabs(bdxcdy) + fabs(cdxbdy)) * alift + (fabs(cdxady) + fabs(adxcdy)) * blift +
+            (fabs(adxbdy) + fabs(bdxady)) * clift;
+    return alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) + clift * (adxbdy - bdxady);
+}
+
 static int incircle_exact128(struct vt__pt a, struct vt__pt b, struct vt__pt c, struct vt__pt d)
 {
     int64_t adx = (int64_t)a.x - d.x, ady = (int64_t)a.y - d.y;
@@ -54,18 +70,9 @@ static int incircle_exact128(struct vt__pt a, struct vt__pt b, struct vt__pt c, 
 
 int vt__incircle_i(struct vt__pt a, struct vt__pt b, struct vt__pt c, struct vt__pt d)
 {
-    double adx = (double)a.x - d.x, ady = (double)a.y - d.y;
-    double bdx = (double)b.x - d.x, bdy = (double)b.y - d.y;
-    double cdx = (double)c.x - d.x, cdy = (double)c.y - d.y;
-    double bdxcdy = bdx * cdy, cdxbdy = cdx * bdy;
-    double cdxady = cdx * ady, adxcdy = adx * cdy;
-    double adxbdy = adx * bdy, bdxady = bdx * ady;
-    double alift = adx * adx + ady * ady;
-    double blift = bdx * bdx + bdy * bdy;
-    double clift = cdx * cdx + cdy * cdy;
-    double det = alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) + clift * (adxbdy - bdxady);
-    double perm = (fabs(bdxcdy) + fabs(cdxbdy)) * alift + (fabs(cdxady) + fabs(adxcdy)) * blift +
-                  (fabs(adxbdy) + fabs(bdxady)) * clift;
+    double perm,
+        det = incircle_approx((double)a.x - d.x, (double)a.y - d.y, (double)b.x - d.x,
+                              (double)b.y - d.y, (double)c.x - d.x, (double)c.y - d.y, &perm);
 
     /* Below 2^53 every product and partial sum is an exactly representable integer,
      * so det is exact (this is the common case on grids, where det is often 0). */
@@ -230,18 +237,8 @@ int vt__orient2d_q(struct vt__pt a, struct vt__pt b, double qx, double qy)
 
 int vt__incircle_q(struct vt__pt a, struct vt__pt b, struct vt__pt c, double qx, double qy)
 {
-    double adx = a.x - qx, ady = a.y - qy;
-    double bdx = b.x - qx, bdy = b.y - qy;
-    double cdx = c.x - qx, cdy = c.y - qy;
-    double bdxcdy = bdx * cdy, cdxbdy = cdx * bdy;
-    double cdxady = cdx * ady, adxcdy = adx * cdy;
-    double adxbdy = adx * bdy, bdxady = bdx * ady;
-    double alift = adx * adx + ady * ady;
-    double blift = bdx * bdx + bdy * bdy;
-    double clift = cdx * cdx + cdy * cdy;
-    double det = alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) + clift * (adxbdy - bdxady);
-    double perm = (fabs(bdxcdy) + fabs(cdxbdy)) * alift + (fabs(cdxady) + fabs(adxcdy)) * blift +
-                  (fabs(adxbdy) + fabs(bdxady)) * clift;
+    double perm,
+        det = incircle_approx(a.x - qx, a.y - qy, b.x - qx, b.y - qy, c.x - qx, c.y - qy, &perm);
     double bound = ICC_ERRBOUND_A * perm;
     int64_t b1x, b1y, c1x, c1y, o, bl, cl;
     __int128 p, qc;

@@ -28,11 +28,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-struct cav_frame {
-    int32_t t;
-    uint8_t base, k, nk;
-};
-
 struct bedge {
     uint32_t org;  /* boundary edge org -> next org, cavity on its left */
     int32_t he;    /* the half-edge in its cavity triangle */
@@ -51,10 +46,9 @@ struct vt_sibson {
     size_t jw, jh, jsites;
     double jx0, jy0, jcell;
     /* scratch */
-    uint32_t *cav;
+    struct vt__cavity cv;
     double *cc; /* [2*ncav] circumcentres of cavity triangles, relative to q */
-    struct cav_frame *stack;
-    size_t cap_cav;
+    size_t cap_cc;
     struct bedge *bnd;
     size_t cap_bnd;
     /* result */
@@ -91,32 +85,14 @@ void vt_sibson_destroy(vt_sibson *s)
     if (!s)
         return;
     al = s->al;
-    vt__free(&al, s->cav);
+    vt__cavity_free(&al, &s->cv);
     vt__free(&al, s->cc);
-    vt__free(&al, s->stack);
     vt__free(&al, s->bnd);
     vt__free(&al, s->nid);
     vt__free(&al, s->nw);
     vt__free(&al, s->cmap);
     vt__free(&al, s->jump);
     vt__free(&al, s);
-}
-
-static int grow_cav(vt_sibson *s, size_t need)
-{
-    size_t c1 = s->cap_cav, c2 = s->cap_cav, c3 = 2 * s->cap_cav;
-    int r;
-    if (need <= s->cap_cav)
-        return VT_OK;
-    need = need < 2 * s->cap_cav ? 2 * s->cap_cav : need;
-    if ((r = vt__grow(&s->al, (void **)&s->cav, &c1, need, sizeof *s->cav)) != VT_OK)
-        return r;
-    if ((r = vt__grow(&s->al, (void **)&s->stack, &c2, need, sizeof *s->stack)) != VT_OK)
-        return r;
-    if ((r = vt__grow(&s->al, (void **)&s->cc, &c3, 2 * need, sizeof *s->cc)) != VT_OK)
-        return r;
-    s->cap_cav = need;
-    return VT_OK;
 }
 
 static int grow_result(vt_sibson *s, size_t need)
@@ -163,9 +139,10 @@ static void tri_centre(const vt_delaunay *dt, int32_t t, double qx, double qy, d
                  p[(m + 2) % 3].x - qx, p[(m + 2) % 3].y - qy, ox, oy);
 }
 
-static int conflict_q(const vt_delaunay *dt, int32_t t, double qx, double qy)
+static int conflict_q(const vt_delaunay *dt, int32_t t, const void *q)
 {
     const uint32_t *v = dt->tri[t].v;
+    double qx = ((const double *)q)[0], qy = ((const double *)q)[1];
     if (v[0] == VT__INF || v[1] == VT__INF || v[2] == VT__INF)
         return 0; /* q is strictly inside the hull here */
     return vt__incircle_q(dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]], qx, qy) > 0;
@@ -177,13 +154,13 @@ static int cmp_u64(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-/* Index of cavity triangle t in s->cav. */
+/* Index of cavity triangle t in s->cv.tri. */
 static size_t cav_index(const vt_sibson *s, size_t ncav, int32_t t)
 {
     size_t i, lo, hi;
     if (ncav <= 24 || !s->cmap) {
         for (i = 0; i < ncav; i++)
-            if (s->cav[i] == (uint32_t)t)
+            if (s->cv.tri[i] == (uint32_t)t)
                 return i;
         return 0;
     }
@@ -204,65 +181,31 @@ static size_t cav_index(const vt_sibson *s, size_t ncav, int32_t t)
 static int coords_interior(vt_sibson *s, double qx, double qy, int32_t t)
 {
     const vt_delaunay *dt = s->dt;
-    size_t ncav = 0, nb = 0, sp = 0, i, first;
-    double total = 0;
+    size_t ncav, nb, i, first;
+    double total = 0, q[2];
     int r;
 
-    if ((r = grow_cav(s, 32)) != VT_OK)
+    q[0] = qx, q[1] = qy;
+    if ((r = vt__cavity(dt, &s->al, t, conflict_q, q, &s->cv)) != VT_OK)
         return r;
-    if (s->cap_bnd < 40 &&
-        (r = vt__grow(&s->al, (void **)&s->bnd, &s->cap_bnd, 40, sizeof *s->bnd)) != VT_OK)
+    ncav = s->cv.ntri, nb = s->cv.nb;
+    if ((r = vt__grow(&s->al, (void **)&s->bnd, &s->cap_bnd, nb, sizeof *s->bnd)) != VT_OK ||
+        (r = vt__grow(&s->al, (void **)&s->cc, &s->cap_cc, 2 * ncav, sizeof *s->cc)) != VT_OK)
         return r;
-    /* Depth-first cavity search, as in insertion (see delaunay.c): the cavity's dual
-     * graph is a tree, the boundary comes out in CCW order. */
-    s->cav[ncav++] = (uint32_t)t;
-    s->stack[0].t = t, s->stack[0].base = 2, s->stack[0].k = 0, s->stack[0].nk = 3;
-    sp = 1;
-    while (sp) {
-        struct cav_frame *f = &s->stack[sp - 1];
-        int32_t e, te, u;
-        if (f->k == f->nk) {
-            sp--;
-            continue;
-        }
-        e = 4 * f->t + (f->base + 1 + f->k) % 3;
-        f->k++;
-        te = vt__twin(dt, e);
-        u = vt__tri_of(te);
-        if (ncav + 1 > s->cap_cav || nb + 1 > s->cap_bnd) {
-            size_t cb = s->cap_bnd;
-            if ((r = grow_cav(s, ncav + 1)) != VT_OK)
-                return r;
-            if ((r = vt__grow(&s->al, (void **)&s->bnd, &cb, 2 * s->cap_bnd, sizeof *s->bnd)))
-                return r;
-            s->cap_bnd = cb;
-            f = &s->stack[sp - 1];
-        }
-        if (conflict_q(dt, u, qx, qy)) {
-            if (ncav >= dt->ntri)
-                return VT_E_CHECK;
-            s->cav[ncav++] = (uint32_t)u;
-            s->stack[sp].t = u, s->stack[sp].base = (uint8_t)(te & 3);
-            s->stack[sp].k = 0, s->stack[sp].nk = 2;
-            sp++;
-            continue;
-        }
-        s->bnd[nb].org = vt__org(dt, e);
-        s->bnd[nb].he = e;
-        nb++;
+    for (i = 0; i < nb; i++) {
+        s->bnd[i].he = s->cv.bnd[i];
+        s->bnd[i].org = vt__org(dt, s->cv.bnd[i]);
     }
-    if (nb != ncav + 2)
-        return VT_E_CHECK;
 
     for (i = 0; i < ncav; i++)
-        tri_centre(dt, (int32_t)s->cav[i], qx, qy, &s->cc[2 * i], &s->cc[2 * i + 1]);
+        tri_centre(dt, (int32_t)s->cv.tri[i], qx, qy, &s->cc[2 * i], &s->cc[2 * i + 1]);
     if (ncav > 24) {
         size_t cc = s->cap_cmap;
         if ((r = vt__grow(&s->al, (void **)&s->cmap, &cc, ncav, sizeof *s->cmap)) != VT_OK)
             return r;
         s->cap_cmap = cc;
         for (i = 0; i < ncav; i++)
-            s->cmap[i] = (uint64_t)s->cav[i] << 32 | i;
+            s->cmap[i] = (uint64_t)s->cv.tri[i] << 32 | i;
         qsort(s->cmap, ncav, sizeof *s->cmap, cmp_u64);
     }
     /* New circumcentres: c_i of (q, a_i, a_(i+1)), with q at the origin. */

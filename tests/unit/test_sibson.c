@@ -11,33 +11,6 @@
 
 /* ---- brute-force reference ------------------------------------------------------ */
 
-static size_t clip(const double *p, size_t n, double a, double b, double c, double *out)
-{
-    size_t i, k = 0;
-    for (i = 0; i < n; i++) {
-        const double *u = p + 2 * i, *v = p + 2 * ((i + 1) % n);
-        double fu = a * u[0] + b * u[1] - c, fv = a * v[0] + b * v[1] - c;
-        if (fu <= 0)
-            out[2 * k] = u[0], out[2 * k + 1] = u[1], k++;
-        if ((fu < 0 && fv > 0) || (fu > 0 && fv < 0)) {
-            double t = fu / (fu - fv);
-            out[2 * k] = u[0] + t * (v[0] - u[0]);
-            out[2 * k + 1] = u[1] + t * (v[1] - u[1]);
-            k++;
-        }
-    }
-    return k;
-}
-
-static double area(const double *p, size_t n)
-{
-    double a = 0;
-    size_t i;
-    for (i = 0; i < n; i++)
-        a += p[2 * i] * p[2 * ((i + 1) % n) + 1] - p[2 * ((i + 1) % n)] * p[2 * i + 1];
-    return 0.5 * a;
-}
-
 /* Half-plane of points closer to p than to o, in a frame centred on q:
  * (x - m).(o - p) <= 0 with m = (p + o)/2. */
 static size_t clip_bisector(const double *poly, size_t n, double px, double py, double ox,
@@ -45,7 +18,7 @@ static size_t clip_bisector(const double *poly, size_t n, double px, double py, 
 {
     double dx = ox - px, dy = oy - py;
     double mx = 0.5 * (px + ox), my = 0.5 * (py + oy);
-    return clip(poly, n, dx, dy, dx * mx + dy * my, out);
+    return ref_clip(poly, n, dx, dy, dx * mx + dy * my, out);
 }
 
 /* Sibson weights of q by brute force; w[n] for all sites (0 for non-neighbours). */
@@ -99,7 +72,7 @@ static void ref_sibson(const double *sx, const double *sy, size_t n, double qx, 
             mm = clip_bisector(s2, mm, sx[i] - qx, sy[i] - qy, sx[j] - qx, sy[j] - qy, d2);
             t2 = s2, s2 = d2, d2 = t2;
         }
-        w[i] = mm ? area(s2, mm) : 0;
+        w[i] = mm ? ref_area(s2, mm) : 0;
         if (w[i] < 0)
             w[i] = 0;
         total += w[i];

@@ -178,4 +178,34 @@ static inline int ref_incircle(int64_t ax, int64_t ay, int64_t bx, int64_t by, i
     return (det > 0) - (det < 0);
 }
 
+/* Keep the part of polygon p (n vertices, xy pairs) where a*x + b*y <= c
+ * (Sutherland-Hodgman against one half-plane); returns the new vertex count. */
+static inline size_t ref_clip(const double *p, size_t n, double a, double b, double c, double *out)
+{
+    size_t i, k = 0;
+    for (i = 0; i < n; i++) {
+        const double *u = p + 2 * i, *v = p + 2 * ((i + 1) % n);
+        double fu = a * u[0] + b * u[1] - c, fv = a * v[0] + b * v[1] - c;
+        if (fu <= 0)
+            out[2 * k] = u[0], out[2 * k + 1] = u[1], k++;
+        if ((fu < 0 && fv > 0) || (fu > 0 && fv < 0)) {
+            double t = fu / (fu - fv);
+            out[2 * k] = u[0] + t * (v[0] - u[0]);
+            out[2 * k + 1] = u[1] + t * (v[1] - u[1]);
+            k++;
+        }
+    }
+    return k;
+}
+
+/* Signed area of a polygon (positive when CCW). */
+static inline double ref_area(const double *p, size_t n)
+{
+    double a = 0;
+    size_t i;
+    for (i = 0; i < n; i++)
+        a += p[2 * i] * p[2 * ((i + 1) % n) + 1] - p[2 * ((i + 1) % n)] * p[2 * i + 1];
+    return 0.5 * a;
+}
+
 #endif

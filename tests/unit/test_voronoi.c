@@ -8,32 +8,6 @@
 #include "test_util.h"
 
 /* Keep the part of polygon p (n vertices) with a*x + b*y <= c. */
-static size_t ref_clip(const double *p, size_t n, double a, double b, double c, double *out)
-{
-    size_t i, k = 0;
-    for (i = 0; i < n; i++) {
-        const double *u = p + 2 * i, *v = p + 2 * ((i + 1) % n);
-        double fu = a * u[0] + b * u[1] - c, fv = a * v[0] + b * v[1] - c;
-        if (fu <= 0)
-            out[2 * k] = u[0], out[2 * k + 1] = u[1], k++;
-        if (fu * fv < 0) {
-            double t = fu / (fu - fv);
-            out[2 * k] = u[0] + t * (v[0] - u[0]);
-            out[2 * k + 1] = u[1] + t * (v[1] - u[1]);
-            k++;
-        }
-    }
-    return k;
-}
-
-static double poly_area(const double *p, size_t n)
-{
-    double a = 0;
-    size_t i;
-    for (i = 0; i < n; i++)
-        a += p[2 * i] * p[2 * ((i + 1) % n) + 1] - p[2 * ((i + 1) % n)] * p[2 * i + 1];
-    return 0.5 * a;
-}
 
 static void run_case(const char *name, const int32_t *xy, size_t n, int brute)
 {
@@ -58,7 +32,7 @@ static void run_case(const char *name, const int32_t *xy, size_t n, int brute)
         vt_delaunay_site(dt, hull[i], &x, &y);
         hp[2 * i] = x, hp[2 * i + 1] = y;
     }
-    hull_area = poly_area(hp, nh);
+    hull_area = ref_area(hp, nh);
     CHECK(fabs(hull_area - vt_voronoi_hull_area(vor)) <= 1e-12 * hull_area,
           "%s: hull area %.17g vs %.17g", name, vt_voronoi_hull_area(vor), hull_area);
     b1 = malloc(2 * (nh + 8 * n + 16) * sizeof *b1);
@@ -71,7 +45,7 @@ static void run_case(const char *name, const int32_t *xy, size_t n, int brute)
         r = vt_voronoi_cell(vor, (uint32_t)i, buf, cap, &nverts, &area);
         CHECK(r == VT_OK, "%s: cell %zu: %s", name, i, vt_strerror(r));
         CHECK(area >= 0, "%s: negative tile area %g", name, area);
-        CHECK(fabs(poly_area(buf, nverts) - area) <= 1e-9 * hull_area, "%s: area mismatch", name);
+        CHECK(fabs(ref_area(buf, nverts) - area) <= 1e-9 * hull_area, "%s: area mismatch", name);
         sum += area;
         /* the centroid of a tile of positive area is owned by the tile's site */
         for (k = 0; k < nverts; k++) {
@@ -110,7 +84,7 @@ static void run_case(const char *name, const int32_t *xy, size_t n, int brute)
                 t = src, src = dst, dst = t;
             }
             {
-                double ra = poly_area(src, m), err = fabs(ra - area);
+                double ra = ref_area(src, m), err = fabs(ra - area);
                 if (err > maxerr)
                     maxerr = err;
                 CHECK(err <= 1e-9 * hull_area, "%s: tile %zu area %.17g, brute force %.17g", name,
