@@ -6,5 +6,6 @@
 #include "voroterra/delaunay.h"
 #include "voroterra/voronoi.h"
 #include "voroterra/sibson.h"
+#include "voroterra/hierarchy.h"
 
 #endif

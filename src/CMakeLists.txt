@@ -9,6 +9,9 @@ add_library(voroterra
   delaunay/voronoi.c
   interp/sibson.c
   interp/samples.c
+  encoder/hierarchy.c
+  encoder/report.c
+  io/io.c
 )
 add_library(voroterra::voroterra ALIAS voroterra)
 target_include_directories(voroterra

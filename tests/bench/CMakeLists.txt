@@ -8,7 +8,7 @@ if(GIT_FOUND)
 endif()
 add_executable(vt_bench vt_bench.c)
 set_target_properties(vt_bench PROPERTIES OUTPUT_NAME vt-bench)
-target_link_libraries(vt_bench PRIVATE voroterra)
+target_link_libraries(vt_bench PRIVATE voroterra vt_datagen)
 target_compile_options(vt_bench PRIVATE ${VT_WARNINGS})
 string(TOUPPER "${CMAKE_BUILD_TYPE}" VT_BT)
 target_compile_definitions(vt_bench PRIVATE VT_BENCH_COMMIT="${VT_COMMIT}"

@@ -22,6 +22,8 @@
 #include <unistd.h>
 
 #include "voroterra.h"
+#include "voroterra/io.h"
+#include "vt_datagen.h"
 
 #ifndef VT_BENCH_COMMIT
 #define VT_BENCH_COMMIT "unknown"
@@ -237,6 +239,9 @@ static int measure_args(const char *bench, const char *name, size_t n, char *con
             printf("\"peak_rss_bytes_per_site\":%.1f,\"struct_bytes_per_site\":%.1f,"
                    "\"triangles\":%.0f,",
                    (double)rss * 1024.0 / (double)n, extra, count);
+        else if (!strcmp(bench, "encode"))
+            printf("\"tiles\":%.0f,\"l2_pct\":%.6g,\"peak_rss_bytes_per_sample\":%.1f,", count,
+                   extra, (double)rss * 1024.0 / (double)n);
         else
             printf("\"sites\":%.0f,\"checksum\":%.17g,", count, extra);
         printf("\"reps\":%d,\"runs\":[", nok);
@@ -377,6 +382,117 @@ static int bench_sibson(int argc, char **argv)
     return rc;
 }
 
+/* ---- encode cases -------------------------------------------------------------------
+ *   crater-1000   ../shared/data/crater (336 x 459) to 1000 tiles
+ *   crater-zero   the same until every error is zero
+ *   westus-100    ../shared/data/westus (1024 x 1024) to 1:100 (10486 tiles)
+ *   scale-K       a data-gen fBm grid of 2^K samples (K = 16..22) to 1:100
+ * Timed: creation (L0, initial evaluation) plus the run.  The reported "extra" is
+ * the final E2 in percent; "count" the number of tiles. */
+static int encode_child(const char *name, const char *datadir)
+{
+    struct vt_grid g;
+    struct vt_hierarchy_params prm;
+    struct vt_hierarchy_info info;
+    vt_hierarchy *h = NULL;
+    struct rusage ru;
+    char path[4096], err[256];
+    double t0, t1 = 0;
+    int r;
+    memset(&g, 0, sizeof g);
+    vt_hierarchy_params_default(&prm);
+    if (!strncmp(name, "scale-", 6)) {
+        int k = atoi(name + 6);
+        struct vt_datagen_field f;
+        if (k < 10 || k > 24)
+            return 2;
+        g.w = 1u << ((k + 1) / 2), g.h = 1u << (k / 2);
+        g.z = malloc((size_t)g.w * g.h * sizeof *g.z);
+        vt_datagen_field_default(VT_DATAGEN_FBM, &f);
+        if (!g.z || vt_datagen_grid(&f, g.w, g.h, g.z) != VT_OK)
+            return 2;
+        prm.max_tiles = (size_t)g.w * g.h / 100;
+    } else {
+        const char *set = !strncmp(name, "crater", 6) ? "crater" : "westus";
+        snprintf(path, sizeof path, "%s/%s/%s.f32", datadir, set, set);
+        if ((r = vt_io_read_f32(path, 0, 0, &g, err, sizeof err)) != VT_OK) {
+            fprintf(stderr, "vt-bench: %s\n", err);
+            return 2;
+        }
+        if (!strcmp(name, "crater-1000"))
+            prm.max_tiles = 1000;
+        else if (!strcmp(name, "westus-100"))
+            prm.max_tiles = (size_t)g.w * g.h / 100;
+        else if (strcmp(name, "crater-zero"))
+            return 2;
+    }
+    t0 = now();
+    r = vt_hierarchy_create_grid(g.z, g.w, g.h, &prm, NULL, &h);
+    if (r == VT_OK)
+        r = vt_hierarchy_run(h, NULL, NULL);
+    t1 = now();
+    vt_hierarchy_info(h, &info);
+    getrusage(RUSAGE_SELF, &ru);
+    printf("%.9f %ld %.17g %.17g %d\n", t1 - t0, ru.ru_maxrss, info.l2_pct, (double)info.tiles, r);
+    vt_hierarchy_destroy(h);
+    vt_io_grid_free(&g);
+    return 0;
+}
+
+static int bench_encode(int argc, char **argv)
+{
+    const char *cases[] = { "crater-1000", "crater-zero", "westus-100", "scale-16", "scale-17",
+                            "scale-18",    "scale-19",    "scale-20",   "scale-21", "scale-22" };
+    const char *only = NULL, *data = "../shared/data";
+    int reps = 3, a, k, rc = 0;
+    char dir[4096];
+    for (a = 0; a < argc; a++) {
+        if (!strcmp(argv[a], "--reps") && a + 1 < argc)
+            reps = atoi(argv[++a]);
+        else if (!strcmp(argv[a], "--case") && a + 1 < argc)
+            only = argv[++a];
+        else if (!strcmp(argv[a], "--data") && a + 1 < argc)
+            data = argv[++a];
+        else {
+            fprintf(stderr, "vt-bench encode: unknown option '%s'\n", argv[a]);
+            return 1;
+        }
+    }
+    if (reps < 3) {
+        fprintf(stderr, "vt-bench: --reps must be at least 3 (medians)\n");
+        return 1;
+    }
+    snprintf(dir, sizeof dir, "%s", data);
+    for (k = 0; k < (int)(sizeof cases / sizeof *cases); k++) {
+        char *args[] = { "vt-bench", "--child-encode", (char *)cases[k], dir, NULL };
+        size_t n = 0;
+        if (only && strcmp(only, cases[k]) &&
+            !(!strcmp(only, "scaling") && !strncmp(cases[k], "scale-", 6)))
+            continue;
+        if (!strncmp(cases[k], "scale-", 6))
+            n = (size_t)1 << atoi(cases[k] + 6);
+        else if (!strncmp(cases[k], "crater", 6))
+            n = 336 * 459;
+        else
+            n = 1024 * 1024;
+        if (strncmp(cases[k], "scale-", 6)) {
+            char probe[4200];
+            FILE *f;
+            snprintf(probe, sizeof probe, "%s/%s/%s.f32", dir,
+                     !strncmp(cases[k], "crater", 6) ? "crater" : "westus",
+                     !strncmp(cases[k], "crater", 6) ? "crater" : "westus");
+            if (!(f = fopen(probe, "rb"))) {
+                fprintf(stderr, "vt-bench encode: skipping %s: %s not found (use --data DIR)\n",
+                        cases[k], probe);
+                continue;
+            }
+            fclose(f);
+        }
+        rc |= measure_args("encode", cases[k], n, args, reps);
+    }
+    return rc;
+}
+
 static void print_meta(void)
 {
     struct utsname u;
@@ -496,6 +612,12 @@ int main(int argc, char **argv)
         return child_main(argv[2]);
     if (!strcmp(argv[1], "--child-sibson") && argc == 3)
         return sibson_child(argv[2]);
+    if (!strcmp(argv[1], "--child-encode") && argc == 4)
+        return encode_child(argv[2], argv[3]);
+    if (!strcmp(argv[1], "encode")) {
+        print_meta();
+        return bench_encode(argc - 2, argv + 2);
+    }
     if (!strcmp(argv[1], "sibson")) {
         print_meta();
         return bench_sibson(argc - 2, argv + 2);

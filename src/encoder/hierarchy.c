@@ -1,0 +1,991 @@
+/*
+ * hierarchy.c - the selection pass of the Voronoi hierarchy (see hierarchy.h).
+ *
+ * State per sample: its value f, its current error e = f - Sibson(q), and its links
+ * in the doubly linked list of its tile.  Per site: its value, its sample, and its
+ * tile record (fixed-point sum of squared errors, sample count, the index of the
+ * sample with the largest |error|, the list head).  Two indexed max-heaps order the
+ * tiles: heap 0 by the rule's squared-error key (mean for l2, sum for l2sum), heap 1
+ * by max |error| (the linf rule and the global Einf).
+ *
+ * One step: the top tile of the rule's heap names the sample to insert;
+ * the sample set (src/interp/samples.c) reports exactly the samples whose value can
+ * change and those whose tile changed; we re-evaluate the former with the canonical
+ * Sibson interpolant, move the latter between tile lists, rescan the affected tiles
+ * for their maxima and re-sift them in both heaps.  Costs are proportional to what
+ * changed (the created circumcircles and the affected tiles), never a full pass.
+ */
+#include "voroterra/hierarchy.h"
+#include "voroterra/delaunay.h"
+#include "voroterra/sibson.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common/alloc.h"
+
+#define NONE UINT32_MAX
+
+struct tile {
+    __int128 sum;    /* sum of q(e^2) over the tile's samples */
+    uint32_t count;  /* samples in the tile */
+    uint32_t argmax; /* sample with the largest |error| (ties: smallest index) */
+    uint32_t head;   /* first sample of the tile's list */
+};
+
+struct heap {
+    uint32_t *a;   /* [n] site ids, a[0] is the top */
+    uint32_t *pos; /* [sites] position in a, NONE if absent */
+    size_t n;
+};
+
+struct vt_hierarchy {
+    struct vt_allocator al;
+    struct vt_hierarchy_params prm;
+    size_t *want; /* explicit level list (copied) or NULL */
+    size_t nwant, iwant;
+    size_t next_default; /* next level of the default list */
+
+    int grid;
+    uint32_t w, h;
+    size_t n;       /* sample slots */
+    double *f;      /* [n] values, NaN = no data */
+    int32_t *pxy;   /* [2n] lattice positions of scattered samples (NULL for grids) */
+    uint8_t *valid; /* [n] */
+    double *e;      /* [n] current errors */
+    uint32_t *next, *prev;
+    size_t nvalid, nodata, nhull;
+    double zmin, zmax, amp, scale;
+    __int128 total;
+
+    vt_delaunay *dt;
+    vt_samples *S;
+    vt_sibson *sb;
+
+    double *vals;          /* per site value */
+    uint32_t *site_sample; /* per site sample */
+    struct tile *tiles;
+    struct heap hp[2]; /* 0: mean squared error, 1: max |error| */
+    size_t nsites, cap_sites;
+
+    uint32_t *aff, *affstamp, epoch;
+    size_t naff, cap_aff;
+
+    struct vt_level *lv;
+    size_t nlv, cap_lv;
+    int ran;
+    char errmsg[160];
+};
+
+static void set_err(vt_hierarchy *h, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(h->errmsg, sizeof h->errmsg, fmt, ap);
+    va_end(ap);
+}
+
+void vt_hierarchy_params_default(struct vt_hierarchy_params *p)
+{
+    memset(p, 0, sizeof *p);
+    p->select = VT_SELECT_L2;
+}
+
+const char *vt_hierarchy_errmsg(const vt_hierarchy *h)
+{
+    return h ? h->errmsg : "";
+}
+
+void vt_hierarchy_destroy(vt_hierarchy *h)
+{
+    struct vt_allocator al;
+    int k;
+    if (!h)
+        return;
+    al = h->al;
+    vt_sibson_destroy(h->sb);
+    vt_samples_destroy(h->S);
+    vt_delaunay_destroy(h->dt);
+    vt__free(&al, h->want);
+    vt__free(&al, h->f);
+    vt__free(&al, h->pxy);
+    vt__free(&al, h->valid);
+    vt__free(&al, h->e);
+    vt__free(&al, h->next);
+    vt__free(&al, h->prev);
+    vt__free(&al, h->vals);
+    vt__free(&al, h->site_sample);
+    vt__free(&al, h->tiles);
+    for (k = 0; k < 2; k++) {
+        vt__free(&al, h->hp[k].a);
+        vt__free(&al, h->hp[k].pos);
+    }
+    vt__free(&al, h->aff);
+    vt__free(&al, h->affstamp);
+    vt__free(&al, h->lv);
+    vt__free(&al, h);
+}
+
+/* ---- small helpers ---------------------------------------------------------------- */
+
+static void position(const vt_hierarchy *h, size_t k, int32_t *x, int32_t *y)
+{
+    if (h->grid) {
+        *x = (int32_t)(k % h->w);
+        *y = (int32_t)(k / h->w);
+    } else {
+        *x = h->pxy[2 * k];
+        *y = h->pxy[2 * k + 1];
+    }
+}
+
+/* Fixed-point squared error: exact to reproduce, so incremental sums never drift. */
+static inline int64_t qsq(const vt_hierarchy *h, double e)
+{
+    return (int64_t)llround(e * e * h->scale);
+}
+
+static double tile_key(const vt_hierarchy *h, int which, uint32_t s)
+{
+    const struct tile *t = &h->tiles[s];
+    if (which == 0)
+        return h->prm.select == VT_SELECT_L2SUM ? (double)t->sum
+               : t->count                       ? (double)t->sum / (double)t->count
+                                                : 0.0;
+    return t->argmax == NONE ? 0.0 : fabs(h->e[t->argmax]);
+}
+
+/* a ranks above b: larger key, ties to the smaller site id. */
+static int above(const vt_hierarchy *h, int which, uint32_t a, uint32_t b)
+{
+    double ka = tile_key(h, which, a), kb = tile_key(h, which, b);
+    return ka > kb || (ka == kb && a < b);
+}
+
+static void heap_swap(struct heap *hp, size_t i, size_t j)
+{
+    uint32_t t = hp->a[i];
+    hp->a[i] = hp->a[j], hp->a[j] = t;
+    hp->pos[hp->a[i]] = (uint32_t)i, hp->pos[hp->a[j]] = (uint32_t)j;
+}
+
+static void heap_fix(vt_hierarchy *h, int which, uint32_t s)
+{
+    struct heap *hp = &h->hp[which];
+    size_t i;
+    if (hp->pos[s] == NONE) {
+        hp->a[hp->n] = s;
+        hp->pos[s] = (uint32_t)hp->n;
+        hp->n++;
+    }
+    i = hp->pos[s];
+    while (i > 0 && above(h, which, hp->a[i], hp->a[(i - 1) / 2])) {
+        heap_swap(hp, i, (i - 1) / 2);
+        i = (i - 1) / 2;
+    }
+    for (;;) {
+        size_t l = 2 * i + 1, r = l + 1, m = i;
+        if (l < hp->n && above(h, which, hp->a[l], hp->a[m]))
+            m = l;
+        if (r < hp->n && above(h, which, hp->a[r], hp->a[m]))
+            m = r;
+        if (m == i)
+            break;
+        heap_swap(hp, i, m);
+        i = m;
+    }
+}
+
+/* Remove s from a heap (keys must be those the heap was built with). */
+static void heap_remove(vt_hierarchy *h, int which, uint32_t s)
+{
+    struct heap *hp = &h->hp[which];
+    size_t i = hp->pos[s];
+    if (i == NONE)
+        return;
+    hp->n--;
+    if (i != hp->n) {
+        uint32_t moved = hp->a[hp->n];
+        hp->a[i] = moved;
+        hp->pos[moved] = (uint32_t)i;
+        hp->pos[s] = NONE;
+        heap_fix(h, which, moved);
+    } else {
+        hp->pos[s] = NONE;
+    }
+}
+
+static void list_link(vt_hierarchy *h, uint32_t s, uint32_t k)
+{
+    struct tile *t = &h->tiles[s];
+    h->prev[k] = NONE;
+    h->next[k] = t->head;
+    if (t->head != NONE)
+        h->prev[t->head] = k;
+    t->head = k;
+}
+
+static void list_unlink(vt_hierarchy *h, uint32_t s, uint32_t k)
+{
+    struct tile *t = &h->tiles[s];
+    if (h->prev[k] != NONE)
+        h->next[h->prev[k]] = h->next[k];
+    else
+        t->head = h->next[k];
+    if (h->next[k] != NONE)
+        h->prev[h->next[k]] = h->prev[k];
+}
+
+/* Largest |error| of a tile, ties to the smallest sample index. */
+static void rescan_max(vt_hierarchy *h, uint32_t s)
+{
+    struct tile *t = &h->tiles[s];
+    uint32_t k, best = NONE;
+    double bv = -1;
+    for (k = t->head; k != NONE; k = h->next[k]) {
+        double v = fabs(h->e[k]);
+        if (v > bv || (v == bv && k < best))
+            bv = v, best = k;
+    }
+    t->argmax = best;
+}
+
+static int grow_sites(vt_hierarchy *h, size_t need)
+{
+    size_t c1 = h->cap_sites, c2 = c1, c3 = c1, c4 = c1, c5 = c1, c6 = c1, c7 = c1, c8 = c1;
+    int r;
+    if (need <= h->cap_sites)
+        return VT_OK;
+    need = need < h->cap_sites + h->cap_sites / 2 ? h->cap_sites + h->cap_sites / 2 : need;
+    if ((r = vt__grow(&h->al, (void **)&h->vals, &c1, need, sizeof *h->vals)) ||
+        (r = vt__grow(&h->al, (void **)&h->site_sample, &c2, need, sizeof *h->site_sample)) ||
+        (r = vt__grow(&h->al, (void **)&h->tiles, &c3, need, sizeof *h->tiles)) ||
+        (r = vt__grow(&h->al, (void **)&h->hp[0].a, &c4, need, sizeof(uint32_t))) ||
+        (r = vt__grow(&h->al, (void **)&h->hp[0].pos, &c5, need, sizeof(uint32_t))) ||
+        (r = vt__grow(&h->al, (void **)&h->hp[1].a, &c6, need, sizeof(uint32_t))) ||
+        (r = vt__grow(&h->al, (void **)&h->hp[1].pos, &c7, need, sizeof(uint32_t))) ||
+        (r = vt__grow(&h->al, (void **)&h->affstamp, &c8, need, sizeof(uint32_t))))
+        return r;
+    /* keep one common capacity: the smallest that every array reached */
+    h->cap_sites = c1;
+    if (c2 < h->cap_sites)
+        h->cap_sites = c2;
+    if (c3 < h->cap_sites)
+        h->cap_sites = c3;
+    if (c4 < h->cap_sites)
+        h->cap_sites = c4;
+    if (c5 < h->cap_sites)
+        h->cap_sites = c5;
+    if (c6 < h->cap_sites)
+        h->cap_sites = c6;
+    if (c7 < h->cap_sites)
+        h->cap_sites = c7;
+    if (c8 < h->cap_sites)
+        h->cap_sites = c8;
+    return VT_OK;
+}
+
+/* Register a new site (already in dt with id s == h->nsites) for sample k. */
+static int add_site(vt_hierarchy *h, uint32_t s, uint32_t k)
+{
+    int r;
+    if ((r = grow_sites(h, (size_t)s + 1)) != VT_OK)
+        return r;
+    h->vals[s] = h->f[k];
+    h->site_sample[s] = k;
+    memset(&h->tiles[s], 0, sizeof h->tiles[s]);
+    h->tiles[s].argmax = NONE;
+    h->tiles[s].head = NONE;
+    h->hp[0].pos[s] = h->hp[1].pos[s] = NONE;
+    h->affstamp[s] = 0;
+    h->nsites = (size_t)s + 1;
+    return VT_OK;
+}
+
+static int affect(vt_hierarchy *h, uint32_t s)
+{
+    if (h->affstamp[s] == h->epoch)
+        return VT_OK;
+    h->affstamp[s] = h->epoch;
+    if (h->naff == h->cap_aff) {
+        int r = vt__grow(&h->al, (void **)&h->aff, &h->cap_aff, h->naff + 1, sizeof *h->aff);
+        if (r != VT_OK)
+            return r;
+    }
+    h->aff[h->naff++] = s;
+    return VT_OK;
+}
+
+static double global_linf(const vt_hierarchy *h)
+{
+    return h->hp[1].n ? tile_key(h, 1, h->hp[1].a[0]) : 0.0;
+}
+
+static double global_rms(const vt_hierarchy *h)
+{
+    return sqrt((double)h->total / h->scale / (double)h->nvalid);
+}
+
+static double pct(const vt_hierarchy *h, double v)
+{
+    return h->amp > 0 ? 100.0 * v / h->amp : 0.0;
+}
+
+/* ---- levels ------------------------------------------------------------------------ */
+
+static size_t default_level(size_t i)
+{
+    static const size_t first[6] = { 100, 200, 300, 400, 500, 1000 };
+    size_t v = 1000;
+    if (i < 6)
+        return first[i];
+    for (i -= 5; i > 0; i--)
+        v *= 2;
+    return v;
+}
+
+static size_t next_level(const vt_hierarchy *h)
+{
+    if (h->want)
+        return h->iwant < h->nwant ? h->want[h->iwant] : SIZE_MAX;
+    return default_level(h->next_default);
+}
+
+static void advance_level(vt_hierarchy *h)
+{
+    if (h->want)
+        h->iwant++;
+    else
+        h->next_default++;
+}
+
+static int record_level(vt_hierarchy *h)
+{
+    struct vt_level *l;
+    if (h->nlv && h->lv[h->nlv - 1].tiles == h->nsites)
+        return VT_OK;
+    if (h->nlv == h->cap_lv) {
+        int r = vt__grow(&h->al, (void **)&h->lv, &h->cap_lv, h->nlv + 1, sizeof *h->lv);
+        if (r != VT_OK)
+            return r;
+    }
+    l = &h->lv[h->nlv++];
+    l->tiles = h->nsites;
+    l->linf = global_linf(h);
+    l->rms = global_rms(h);
+    l->linf_pct = pct(h, l->linf);
+    l->l2_pct = pct(h, l->rms);
+    return VT_OK;
+}
+
+/* Record the levels whose tile count has been reached; skip those below L0. */
+static int levels_upto(vt_hierarchy *h)
+{
+    int r;
+    while (next_level(h) <= h->nsites) {
+        if (next_level(h) == h->nsites && (r = record_level(h)) != VT_OK)
+            return r;
+        advance_level(h);
+    }
+    return VT_OK;
+}
+
+/* ---- creation ----------------------------------------------------------------------- */
+
+static int cmp_pt(const void *a, const void *b)
+{
+    const int32_t *p = a, *q = b;
+    if (p[0] != q[0])
+        return p[0] < q[0] ? -1 : 1;
+    if (p[1] != q[1])
+        return p[1] < q[1] ? -1 : 1;
+    return p[2] < q[2] ? -1 : p[2] > q[2];
+}
+
+static int64_t cross(const int32_t *o, const int32_t *a, const int32_t *b)
+{
+    return ((int64_t)a[0] - o[0]) * ((int64_t)b[1] - o[1]) -
+           ((int64_t)a[1] - o[1]) * ((int64_t)b[0] - o[0]);
+}
+
+/*
+ * L0: the strict convex hull of the valid samples (Andrew's monotone chain, popping
+ * on non-left turns, so collinear boundary samples stay samples).  Candidates: every
+ * valid scattered sample, or each grid row's outermost valid samples.  Triples
+ * (x, y, sample index).
+ */
+static int hull_sites(vt_hierarchy *h, int32_t **out, size_t *nout)
+{
+    int32_t *c, *hl;
+    size_t nc = 0, i, k = 0, lower;
+    size_t cap = h->grid ? 2 * (size_t)h->h : h->nvalid;
+    c = vt__alloc(&h->al, 3 * (cap + 1) * sizeof *c);
+    hl = vt__alloc(&h->al, 3 * (2 * cap + 2) * sizeof *hl);
+    if (!c || !hl) {
+        vt__free(&h->al, c);
+        vt__free(&h->al, hl);
+        return VT_E_NOMEM;
+    }
+    if (h->grid) {
+        uint32_t r, col;
+        for (r = 0; r < h->h; r++) {
+            size_t first = NONE, last = NONE;
+            for (col = 0; col < h->w; col++)
+                if (h->valid[(size_t)r * h->w + col]) {
+                    if (first == NONE)
+                        first = col;
+                    last = col;
+                }
+            if (first == NONE)
+                continue;
+            c[3 * nc] = (int32_t)first, c[3 * nc + 1] = (int32_t)r;
+            c[3 * nc + 2] = (int32_t)((size_t)r * h->w + first), nc++;
+            if (last != first) {
+                c[3 * nc] = (int32_t)last, c[3 * nc + 1] = (int32_t)r;
+                c[3 * nc + 2] = (int32_t)((size_t)r * h->w + last), nc++;
+            }
+        }
+    } else {
+        for (i = 0; i < h->n; i++)
+            if (h->valid[i]) {
+                c[3 * nc] = h->pxy[2 * i], c[3 * nc + 1] = h->pxy[2 * i + 1];
+                c[3 * nc + 2] = (int32_t)i, nc++;
+            }
+    }
+    qsort(c, nc, 3 * sizeof *c, cmp_pt);
+    for (i = 0; i < nc; i++) {
+        while (k >= 2 && cross(hl + 3 * (k - 2), hl + 3 * (k - 1), c + 3 * i) <= 0)
+            k--;
+        memcpy(hl + 3 * k++, c + 3 * i, 3 * sizeof *c);
+    }
+    lower = k + 1;
+    for (i = nc - 1; i-- > 0;) {
+        while (k >= lower && cross(hl + 3 * (k - 2), hl + 3 * (k - 1), c + 3 * i) <= 0)
+            k--;
+        memcpy(hl + 3 * k++, c + 3 * i, 3 * sizeof *c);
+    }
+    vt__free(&h->al, c);
+    *out = hl;
+    *nout = k > 0 ? k - 1 : 0; /* the last point repeats the first */
+    return VT_OK;
+}
+
+static int init_common(vt_hierarchy *h)
+{
+    int32_t *hull = NULL;
+    size_t nh, i, k;
+    double *sxy = NULL;
+    int r;
+
+    /* amplitude and the fixed-point scale: amplitude^2 * scale < 2^62 */
+    h->zmin = INFINITY, h->zmax = -INFINITY;
+    for (k = 0; k < h->n; k++) {
+        if (!h->valid[k])
+            continue;
+        if (h->f[k] < h->zmin)
+            h->zmin = h->f[k];
+        if (h->f[k] > h->zmax)
+            h->zmax = h->f[k];
+    }
+    if (h->nvalid < 3) {
+        set_err(h, "only %zu valid samples", h->nvalid);
+        return VT_E_DEGENERATE;
+    }
+    h->amp = h->zmax - h->zmin;
+    {
+        int ex;
+        frexp(h->amp > 0 ? h->amp * h->amp : 1.0, &ex); /* amp^2 < 2^ex */
+        h->scale = ldexp(1.0, 61 - ex);
+    }
+
+    if ((r = hull_sites(h, &hull, &nh)) != VT_OK)
+        return r;
+    if (nh < 3) {
+        vt__free(&h->al, hull);
+        set_err(h, "all %zu valid samples are collinear", h->nvalid);
+        return VT_E_DEGENERATE;
+    }
+    if ((r = vt_delaunay_create(0, &h->al, &h->dt)) != VT_OK)
+        goto out;
+    for (i = 0; i < nh; i++) {
+        uint32_t id;
+        if ((r = vt_delaunay_insert(h->dt, hull[3 * i], hull[3 * i + 1], VT_NO_SITE, &id)) != VT_OK)
+            goto out;
+        if ((r = add_site(h, id, (uint32_t)hull[3 * i + 2])) != VT_OK)
+            goto out;
+    }
+    h->nhull = nh;
+    if (h->grid) {
+        r = vt_samples_create_grid(h->dt, h->w, h->h, h->valid, &h->al, &h->S);
+    } else {
+        sxy = vt__alloc(&h->al, 2 * h->n * sizeof *sxy + 1);
+        if (!sxy) {
+            r = VT_E_NOMEM;
+            goto out;
+        }
+        for (i = 0; i < 2 * h->n; i++)
+            sxy[i] = h->pxy[i];
+        r = vt_samples_create(h->dt, h->n, sxy, &h->al, &h->S);
+    }
+    if (r != VT_OK)
+        goto out;
+    if ((r = vt_sibson_create(h->dt, &h->al, &h->sb)) != VT_OK)
+        goto out;
+
+    /* initial approximation, tiles, maxima, heaps */
+    h->total = 0;
+    for (k = 0; k < h->n; k++) {
+        int32_t x, y;
+        double a;
+        uint32_t o;
+        h->e[k] = 0;
+        if (!h->valid[k])
+            continue;
+        position(h, k, &x, &y);
+        if ((r = vt_sibson_value(h->sb, h->vals, 1, x, y, &a)) != VT_OK)
+            goto out;
+        h->e[k] = h->f[k] - a;
+        o = vt_samples_owner(h->S, k);
+        list_link(h, o, (uint32_t)k);
+        h->tiles[o].count++;
+        h->tiles[o].sum += qsq(h, h->e[k]);
+        h->total += qsq(h, h->e[k]);
+    }
+    for (i = 0; i < h->nsites; i++) {
+        rescan_max(h, (uint32_t)i);
+        heap_fix(h, 0, (uint32_t)i);
+        heap_fix(h, 1, (uint32_t)i);
+    }
+    r = levels_upto(h);
+out:
+    vt__free(&h->al, hull);
+    vt__free(&h->al, sxy);
+    return r;
+}
+
+static int alloc_arrays(vt_hierarchy *h, size_t n)
+{
+    h->n = n;
+    h->f = vt__alloc(&h->al, (n + 1) * sizeof *h->f);
+    h->valid = vt__alloc(&h->al, n + 1);
+    h->e = vt__alloc(&h->al, (n + 1) * sizeof *h->e);
+    h->next = vt__alloc(&h->al, (n + 1) * sizeof *h->next);
+    h->prev = vt__alloc(&h->al, (n + 1) * sizeof *h->prev);
+    return (h->f && h->valid && h->e && h->next && h->prev) ? VT_OK : VT_E_NOMEM;
+}
+
+static int new_handle(const struct vt_hierarchy_params *params, const struct vt_allocator *alloc,
+                      vt_hierarchy **out)
+{
+    struct vt_allocator al;
+    vt_hierarchy *h;
+    struct vt_hierarchy_params def;
+    size_t i;
+    if (!params) {
+        vt_hierarchy_params_default(&def);
+        params = &def;
+    }
+    if ((params->select != VT_SELECT_L2 && params->select != VT_SELECT_LINF &&
+         params->select != VT_SELECT_L2SUM) ||
+        !(params->max_rms_pct >= 0 && params->max_rms_pct <= 100) ||
+        !(params->max_err_pct >= 0 && params->max_err_pct <= 100) ||
+        (params->nlevels && !params->levels))
+        return VT_E_INVALID;
+    for (i = 1; i < params->nlevels; i++)
+        if (params->levels[i] <= params->levels[i - 1])
+            return VT_E_INVALID;
+    vt__allocator_init(&al, alloc);
+    h = vt__alloc(&al, sizeof *h);
+    if (!h)
+        return VT_E_NOMEM;
+    memset(h, 0, sizeof *h);
+    h->al = al;
+    h->prm = *params;
+    if (params->nlevels) {
+        h->want = vt__alloc(&al, params->nlevels * sizeof *h->want);
+        if (!h->want) {
+            vt__free(&al, h);
+            return VT_E_NOMEM;
+        }
+        memcpy(h->want, params->levels, params->nlevels * sizeof *h->want);
+        h->nwant = params->nlevels;
+    }
+    h->prm.levels = h->want;
+    *out = h;
+    return VT_OK;
+}
+
+int vt_hierarchy_create_grid(const float *z, uint32_t w, uint32_t hh,
+                             const struct vt_hierarchy_params *params,
+                             const struct vt_allocator *alloc, vt_hierarchy **out)
+{
+    vt_hierarchy *h;
+    size_t k, n;
+    int r;
+    if (!out)
+        return VT_E_INVALID;
+    *out = NULL;
+    if (!z || w == 0 || hh == 0 || (uint64_t)w * hh >= UINT32_MAX || w > VT_COORD_MAX + 1u ||
+        hh > VT_COORD_MAX + 1u)
+        return VT_E_INVALID;
+    if ((r = new_handle(params, alloc, &h)) != VT_OK)
+        return r;
+    n = (size_t)w * hh;
+    h->grid = 1, h->w = w, h->h = hh;
+    if ((r = alloc_arrays(h, n)) != VT_OK)
+        goto fail;
+    for (k = 0; k < n; k++) {
+        h->valid[k] = isfinite(z[k]) ? 1 : 0;
+        h->f[k] = h->valid[k] ? (double)z[k] : NAN;
+        h->nvalid += h->valid[k];
+    }
+    h->nodata = n - h->nvalid;
+    if ((r = init_common(h)) != VT_OK)
+        goto fail;
+    *out = h;
+    return VT_OK;
+fail:
+    vt_hierarchy_destroy(h);
+    return r;
+}
+
+int vt_hierarchy_create_points(size_t n, const int32_t *xy, const double *z,
+                               const struct vt_hierarchy_params *params,
+                               const struct vt_allocator *alloc, vt_hierarchy **out, size_t *bad)
+{
+    vt_hierarchy *h;
+    size_t k;
+    int r;
+    if (!out)
+        return VT_E_INVALID;
+    *out = NULL;
+    if ((!xy || !z) && n)
+        return VT_E_INVALID;
+    if (n >= UINT32_MAX)
+        return VT_E_INVALID;
+    for (k = 0; k < n; k++)
+        if (xy[2 * k] < 0 || xy[2 * k] > VT_COORD_MAX || xy[2 * k + 1] < 0 ||
+            xy[2 * k + 1] > VT_COORD_MAX) {
+            if (bad)
+                *bad = k;
+            return VT_E_RANGE;
+        }
+    if ((r = new_handle(params, alloc, &h)) != VT_OK)
+        return r;
+    if ((r = alloc_arrays(h, n)) != VT_OK)
+        goto fail;
+    h->pxy = vt__alloc(&h->al, (2 * n + 1) * sizeof *h->pxy);
+    if (!h->pxy) {
+        r = VT_E_NOMEM;
+        goto fail;
+    }
+    memcpy(h->pxy, xy, 2 * n * sizeof *xy);
+    /* distinct positions: sort (x, y, index) triples */
+    {
+        int32_t *t = vt__alloc(&h->al, 3 * (n + 1) * sizeof *t);
+        if (!t) {
+            r = VT_E_NOMEM;
+            goto fail;
+        }
+        for (k = 0; k < n; k++)
+            t[3 * k] = xy[2 * k], t[3 * k + 1] = xy[2 * k + 1], t[3 * k + 2] = (int32_t)k;
+        qsort(t, n, 3 * sizeof *t, cmp_pt);
+        for (k = 1; k < n; k++)
+            if (t[3 * k] == t[3 * k - 3] && t[3 * k + 1] == t[3 * k - 2]) {
+                if (bad)
+                    *bad = (size_t)t[3 * k + 2];
+                vt__free(&h->al, t);
+                r = VT_E_DUPLICATE;
+                goto fail;
+            }
+        vt__free(&h->al, t);
+    }
+    for (k = 0; k < n; k++) {
+        h->valid[k] = isfinite(z[k]) ? 1 : 0;
+        h->f[k] = h->valid[k] ? z[k] : NAN;
+        h->nvalid += h->valid[k];
+    }
+    h->nodata = n - h->nvalid;
+    if ((r = init_common(h)) != VT_OK)
+        goto fail;
+    *out = h;
+    return VT_OK;
+fail:
+    vt_hierarchy_destroy(h);
+    return r;
+}
+
+/* ---- refinement ------------------------------------------------------------------- */
+
+int vt_hierarchy_step(vt_hierarchy *h)
+{
+    const uint32_t *ch, *mv, *pv;
+    size_t nch, nmv, j;
+    uint32_t m, p, s;
+    int32_t x, y;
+    int r, which;
+
+    if (!h)
+        return VT_E_INVALID;
+    which = h->prm.select == VT_SELECT_LINF ? 1 : 0;
+    if (h->hp[which].n == 0)
+        return VT_E_NOT_FOUND;
+    m = h->hp[which].a[0];
+    if (tile_key(h, which, m) == 0.0 || h->tiles[m].argmax == NONE)
+        return VT_E_NOT_FOUND; /* every error is zero */
+    p = h->tiles[m].argmax;
+    position(h, p, &x, &y);
+    r = vt_delaunay_insert(h->dt, x, y, m, &s);
+    if (r != VT_OK) {
+        set_err(h, "inserting sample %lu: %s", (unsigned long)p, vt_strerror(r));
+        return r == VT_E_DUPLICATE ? VT_E_CHECK : r;
+    }
+    if ((r = add_site(h, s, p)) != VT_OK)
+        return r;
+    if ((r = vt_samples_update(h->S, h->dt, s, &ch, &nch, &mv, &pv, &nmv)) != VT_OK)
+        return r;
+    if (++h->epoch == 0) {
+        memset(h->affstamp, 0, h->nsites * sizeof *h->affstamp);
+        h->epoch = 1;
+    }
+    /* The affected tiles leave both heaps while their keys are still the ones the
+     * heaps were ordered by, and come back once all their data is new: fixing several
+     * changed keys in place, one after the other, does not restore a heap. */
+    h->naff = 0;
+    if ((r = affect(h, s)) != VT_OK)
+        return r;
+    for (j = 0; j < nmv; j++)
+        if ((r = affect(h, pv[j])) != VT_OK)
+            return r;
+    for (j = 0; j < nch; j++)
+        if ((r = affect(h, vt_samples_owner(h->S, ch[j]))) != VT_OK)
+            return r;
+    for (j = 0; j < h->naff; j++) {
+        heap_remove(h, 0, h->aff[j]);
+        heap_remove(h, 1, h->aff[j]);
+    }
+    /* tile moves first, with the errors the samples had */
+    for (j = 0; j < nmv; j++) {
+        uint32_t k = mv[j], o = pv[j];
+        int64_t c = qsq(h, h->e[k]);
+        list_unlink(h, o, k);
+        h->tiles[o].sum -= c;
+        h->tiles[o].count--;
+        list_link(h, s, k);
+        h->tiles[s].sum += c;
+        h->tiles[s].count++;
+    }
+    /* then the new values */
+    for (j = 0; j < nch; j++) {
+        uint32_t k = ch[j], o = vt_samples_owner(h->S, k);
+        double a, en;
+        int64_t d;
+        int32_t qx, qy;
+        position(h, k, &qx, &qy);
+        if ((r = vt_sibson_value(h->sb, h->vals, 1, qx, qy, &a)) != VT_OK)
+            return r;
+        en = h->f[k] - a;
+        d = qsq(h, en) - qsq(h, h->e[k]);
+        h->tiles[o].sum += d;
+        h->total += d;
+        h->e[k] = en;
+    }
+    for (j = 0; j < h->naff; j++) {
+        rescan_max(h, h->aff[j]);
+        heap_fix(h, 0, h->aff[j]);
+        heap_fix(h, 1, h->aff[j]);
+    }
+    return levels_upto(h);
+}
+
+int vt_hierarchy_run(vt_hierarchy *h, vt_progress_fn progress, void *opaque)
+{
+    size_t steps = 0;
+    int r = VT_OK;
+    if (!h || h->ran)
+        return VT_E_INVALID;
+    h->ran = 1;
+    for (;;) {
+        if (h->prm.max_tiles && h->nsites >= h->prm.max_tiles)
+            break;
+        if (h->prm.max_rms_pct > 0 && pct(h, global_rms(h)) <= h->prm.max_rms_pct)
+            break;
+        if (h->prm.max_err_pct > 0 && pct(h, global_linf(h)) <= h->prm.max_err_pct)
+            break;
+        r = vt_hierarchy_step(h);
+        if (r == VT_E_NOT_FOUND) {
+            r = VT_OK;
+            break;
+        }
+        if (r != VT_OK)
+            return r;
+        if (progress && ++steps % 4096 == 0 && progress(opaque, h->nsites, pct(h, global_rms(h))))
+            break;
+    }
+    return record_level(h);
+}
+
+/* ---- results -------------------------------------------------------------------- */
+
+void vt_hierarchy_info(const vt_hierarchy *h, struct vt_hierarchy_info *o)
+{
+    memset(o, 0, sizeof *o);
+    if (!h)
+        return;
+    o->samples = h->nvalid;
+    o->nodata = h->nodata;
+    o->hull_sites = h->nhull;
+    o->tiles = h->nsites;
+    o->zmin = h->zmin, o->zmax = h->zmax, o->amplitude = h->amp;
+    o->rms = global_rms(h);
+    o->linf = global_linf(h);
+    o->l2_pct = pct(h, o->rms);
+    o->linf_pct = pct(h, o->linf);
+}
+
+size_t vt_hierarchy_level_count(const vt_hierarchy *h)
+{
+    return h ? h->nlv : 0;
+}
+
+int vt_hierarchy_level(const vt_hierarchy *h, size_t k, struct vt_level *out)
+{
+    if (!h || !out)
+        return VT_E_INVALID;
+    if (k >= h->nlv)
+        return VT_E_NOT_FOUND;
+    *out = h->lv[k];
+    return VT_OK;
+}
+
+int vt_hierarchy_sites(const vt_hierarchy *h, uint32_t *out, size_t cap, size_t *n)
+{
+    if (!h || !n)
+        return VT_E_INVALID;
+    *n = h->nsites;
+    if (cap < h->nsites)
+        return VT_E_DST_TOO_SMALL;
+    memcpy(out, h->site_sample, h->nsites * sizeof *out);
+    return VT_OK;
+}
+
+void vt_hierarchy_sample(const vt_hierarchy *h, size_t k, int32_t *x, int32_t *y, double *z)
+{
+    position(h, k, x, y);
+    *z = h->f[k];
+}
+
+double vt_hierarchy_approx(const vt_hierarchy *h, size_t k)
+{
+    return h->valid[k] ? h->f[k] - h->e[k] : NAN;
+}
+
+int vt_hierarchy_tiles(const vt_hierarchy *h, struct vt_tile *out, size_t cap, size_t *n)
+{
+    size_t i;
+    if (!h || !n)
+        return VT_E_INVALID;
+    *n = h->nsites;
+    if (cap < h->nsites)
+        return VT_E_DST_TOO_SMALL;
+    for (i = 0; i < h->nsites; i++) {
+        const struct tile *t = &h->tiles[i];
+        out[i].site = (uint32_t)i;
+        out[i].samples = t->count;
+        out[i].rms = t->count ? sqrt((double)t->sum / h->scale / t->count) : 0.0;
+        out[i].linf = t->argmax == NONE ? 0.0 : fabs(h->e[t->argmax]);
+    }
+    return VT_OK;
+}
+
+int vt_hierarchy_verify(vt_hierarchy *h)
+{
+    vt_delaunay *dt = NULL;
+    vt_sibson *sb = NULL;
+    __int128 total = 0, *sums = NULL;
+    uint32_t *counts = NULL;
+    size_t i, k;
+    int r;
+
+    if (!h)
+        return VT_E_INVALID;
+    sums = vt__alloc(&h->al, h->nsites * sizeof *sums);
+    counts = vt__alloc(&h->al, h->nsites * sizeof *counts);
+    if (!sums || !counts) {
+        r = VT_E_NOMEM;
+        goto out;
+    }
+    memset(sums, 0, h->nsites * sizeof *sums);
+    memset(counts, 0, h->nsites * sizeof *counts);
+    if ((r = vt_delaunay_create(h->nsites, &h->al, &dt)) != VT_OK)
+        goto out;
+    for (i = 0; i < h->nsites; i++) {
+        int32_t x, y;
+        uint32_t id;
+        position(h, h->site_sample[i], &x, &y);
+        if ((r = vt_delaunay_insert(dt, x, y, VT_NO_SITE, &id)) != VT_OK || id != i) {
+            set_err(h, "rebuilding site %zu failed", i);
+            r = VT_E_CHECK;
+            goto out;
+        }
+    }
+    if ((r = vt_sibson_create(dt, &h->al, &sb)) != VT_OK)
+        goto out;
+    r = VT_E_CHECK;
+    for (k = 0; k < h->n; k++) {
+        int32_t x, y;
+        double a;
+        uint32_t o;
+        if (!h->valid[k])
+            continue;
+        position(h, k, &x, &y);
+        if (vt_sibson_value(sb, h->vals, 1, x, y, &a) != VT_OK)
+            goto out;
+        if (h->f[k] - a != h->e[k]) {
+            set_err(h, "sample %zu: stored error %.17g, from scratch %.17g", k, h->e[k],
+                    h->f[k] - a);
+            goto out;
+        }
+        if (vt_delaunay_nearest(dt, x, y, VT_NO_SITE, &o) != VT_OK ||
+            o != vt_samples_owner(h->S, k)) {
+            set_err(h, "sample %zu: stored tile %lu, nearest site %lu", k,
+                    (unsigned long)vt_samples_owner(h->S, k), (unsigned long)o);
+            goto out;
+        }
+        sums[o] += qsq(h, h->e[k]);
+        counts[o]++;
+        total += qsq(h, h->e[k]);
+    }
+    if (total != h->total) {
+        set_err(h, "global sum of squared errors differs from a recomputation");
+        goto out;
+    }
+    for (i = 0; i < h->nsites; i++) {
+        uint32_t best = h->tiles[i].argmax;
+        if (sums[i] != h->tiles[i].sum || counts[i] != h->tiles[i].count) {
+            set_err(h, "tile %zu: sum or count differs from a recomputation", i);
+            goto out;
+        }
+        rescan_max(h, (uint32_t)i);
+        if (h->tiles[i].argmax != best) {
+            set_err(h, "tile %zu: stale maximum", i);
+            goto out;
+        }
+    }
+    for (k = 0; k < 2; k++)
+        for (i = 1; i < h->hp[k].n; i++)
+            if (above(h, (int)k, h->hp[k].a[i], h->hp[k].a[(i - 1) / 2])) {
+                set_err(h, "heap %zu out of order", k);
+                goto out;
+            }
+    r = VT_OK;
+out:
+    vt_sibson_destroy(sb);
+    vt_delaunay_destroy(dt);
+    vt__free(&h->al, sums);
+    vt__free(&h->al, counts);
+    return r;
+}

@@ -1,0 +1,241 @@
+/*
+ * test_hierarchy.c - the adaptive clustering encoder: after every insertion the
+ * incremental state equals a from-scratch recomputation (values bit for bit, tiles
+ * vs brute-force nearest sites, fixed-point sums, maxima, heaps), on grids with and
+ * without no-data and on scattered samples, for both selection rules; linear data is
+ * exact after L0; the reported global errors equal an independent recomputation;
+ * identical runs give identical insertion sequences; bad input.
+ */
+#include "voroterra/delaunay.h"
+#include "voroterra/hierarchy.h"
+#include "voroterra/sibson.h"
+#include "test_util.h"
+
+static double terrain(double x, double y)
+{
+    return 100 * sin(0.21 * x) * cos(0.17 * y) + 0.5 * x +
+           30 * exp(-((x - 20) * (x - 20) + (y - 12) * (y - 12)) / 30);
+}
+
+static void check_every_step(const char *name, vt_hierarchy *h, int steps)
+{
+    int i, r;
+    r = vt_hierarchy_verify(h);
+    CHECK(r == VT_OK, "%s: initial state: %s", name, vt_hierarchy_errmsg(h));
+    for (i = 0; i < steps; i++) {
+        r = vt_hierarchy_step(h);
+        if (r == VT_E_NOT_FOUND)
+            break;
+        CHECK(r == VT_OK, "%s: step %d: %s", name, i, vt_strerror(r));
+        r = vt_hierarchy_verify(h);
+        CHECK(r == VT_OK, "%s: after step %d: %s", name, i, vt_hierarchy_errmsg(h));
+        if (r != VT_OK)
+            break;
+    }
+}
+
+/* E2 and Einf of the final site set, recomputed independently in plain doubles. */
+static void check_global_errors(const char *name, vt_hierarchy *h, int grid, uint32_t w)
+{
+    struct vt_hierarchy_info info;
+    vt_delaunay *dt;
+    vt_sibson *sb;
+    size_t ns, i, k, n = 0, nslots;
+    uint32_t *ss;
+    double *vals, sum = 0, mx = 0;
+    vt_hierarchy_info(h, &info);
+    vt_hierarchy_sites(h, NULL, 0, &ns);
+    ss = malloc(ns * sizeof *ss);
+    vals = malloc(ns * sizeof *vals);
+    vt_hierarchy_sites(h, ss, ns, &ns);
+    vt_delaunay_create(0, NULL, &dt);
+    for (i = 0; i < ns; i++) {
+        int32_t x, y;
+        vt_hierarchy_sample(h, ss[i], &x, &y, &vals[i]);
+        vt_delaunay_insert(dt, x, y, VT_NO_SITE, NULL);
+    }
+    vt_sibson_create(dt, NULL, &sb);
+    nslots = info.samples + info.nodata;
+    for (k = 0; k < nslots; k++) {
+        int32_t x, y;
+        double z, a;
+        vt_hierarchy_sample(h, k, &x, &y, &z);
+        if (!isfinite(z))
+            continue;
+        CHECK(vt_sibson_value(sb, vals, 1, x, y, &a) == VT_OK, "%s: evaluation", name);
+        sum += (z - a) * (z - a);
+        if (fabs(z - a) > mx)
+            mx = fabs(z - a);
+        n++;
+    }
+    (void)grid, (void)w;
+    CHECK(n == info.samples, "%s: %zu samples evaluated, %zu reported", name, n, info.samples);
+    CHECK(mx == info.linf, "%s: Einf %.17g, recomputed %.17g", name, info.linf, mx);
+    CHECK(fabs(sqrt(sum / (double)n) - info.rms) <= 1e-12 * (info.rms + 1e-300),
+          "%s: E2 %.17g, recomputed %.17g", name, info.rms, sqrt(sum / (double)n));
+    vt_sibson_destroy(sb);
+    vt_delaunay_destroy(dt);
+    free(ss), free(vals);
+}
+
+static void grid_case(const char *name, uint32_t w, uint32_t hh, double holes, int select,
+                      int steps, uint64_t seed)
+{
+    float *z = malloc((size_t)w * hh * sizeof *z);
+    struct vt_hierarchy_params prm;
+    vt_hierarchy *h;
+    size_t k;
+    int r;
+    for (k = 0; k < (size_t)w * hh; k++) {
+        double x = (double)(k % w), y = (double)(k / w);
+        z[k] = (float)floor(terrain(x, y)); /* integer heights, like the real DEMs */
+        if (t_unif(&seed) < holes)
+            z[k] = NAN;
+    }
+    vt_hierarchy_params_default(&prm);
+    prm.select = select;
+    r = vt_hierarchy_create_grid(z, w, hh, &prm, NULL, &h);
+    CHECK(r == VT_OK, "%s: create: %s", name, vt_strerror(r));
+    if (r == VT_OK) {
+        check_every_step(name, h, steps);
+        check_global_errors(name, h, 1, w);
+        vt_hierarchy_destroy(h);
+    }
+    free(z);
+}
+
+static void points_case(const char *name, size_t n, int select, int steps, uint64_t seed)
+{
+    int32_t *xy = malloc(2 * n * sizeof *xy);
+    double *z = malloc(n * sizeof *z);
+    struct vt_hierarchy_params prm;
+    vt_hierarchy *h;
+    size_t k, bad = 0;
+    int r;
+    /* distinct random lattice points (a permutation of a coarse lattice, jittered) */
+    for (k = 0; k < n; k++) {
+        xy[2 * k] = (int32_t)(k % 50) * 20 + t_randint(&seed, 20);
+        xy[2 * k + 1] = (int32_t)(k / 50) * 20 + t_randint(&seed, 20);
+        z[k] = terrain(xy[2 * k] / 20.0, xy[2 * k + 1] / 20.0);
+    }
+    vt_hierarchy_params_default(&prm);
+    prm.select = select;
+    r = vt_hierarchy_create_points(n, xy, z, &prm, NULL, &h, &bad);
+    CHECK(r == VT_OK, "%s: create: %s", name, vt_strerror(r));
+    if (r == VT_OK) {
+        check_every_step(name, h, steps);
+        check_global_errors(name, h, 0, 0);
+        vt_hierarchy_destroy(h);
+    }
+    /* a duplicate position is refused and named */
+    xy[2 * 17] = xy[2 * 3], xy[2 * 17 + 1] = xy[2 * 3 + 1];
+    r = vt_hierarchy_create_points(n, xy, z, &prm, NULL, &h, &bad);
+    CHECK(r == VT_E_DUPLICATE && (bad == 17 || bad == 3), "%s: duplicate: %d at %zu", name, r, bad);
+    free(xy), free(z);
+}
+
+static void linear_exact_after_l0(void)
+{
+    uint32_t w = 60, hh = 45;
+    float *z = malloc((size_t)w * hh * sizeof *z);
+    vt_hierarchy *h;
+    struct vt_hierarchy_info info;
+    size_t k;
+    for (k = 0; k < (size_t)w * hh; k++)
+        z[k] = (float)(3.0 * (double)(k % w) - 2.0 * (double)(k / w) + 500.0);
+    CHECK(vt_hierarchy_create_grid(z, w, hh, NULL, NULL, &h) == VT_OK, "linear: create");
+    vt_hierarchy_info(h, &info);
+    CHECK(info.hull_sites == 4, "linear: L0 has %zu sites, expected the 4 corners",
+          info.hull_sites);
+    CHECK(info.linf_pct < 1e-10, "linear: Einf after L0 is %g %%", info.linf_pct);
+    vt_hierarchy_destroy(h);
+    free(z);
+}
+
+static void determinism_and_report(void)
+{
+    uint32_t w = 80, hh = 70;
+    float *z = malloc((size_t)w * hh * sizeof *z);
+    struct vt_hierarchy_params prm;
+    vt_hierarchy *a, *b;
+    size_t k, na, nb, len;
+    uint32_t *sa, *sb;
+    size_t levels[3] = { 50, 100, 200 };
+    char buf[4096];
+    uint64_t seed = 3;
+    for (k = 0; k < (size_t)w * hh; k++)
+        z[k] = (float)floor(terrain((double)(k % w), (double)(k / w)) + 5 * t_unif(&seed));
+    vt_hierarchy_params_default(&prm);
+    prm.max_tiles = 300;
+    prm.levels = levels, prm.nlevels = 3;
+    vt_hierarchy_create_grid(z, w, hh, &prm, NULL, &a);
+    vt_hierarchy_create_grid(z, w, hh, &prm, NULL, &b);
+    CHECK(vt_hierarchy_run(a, NULL, NULL) == VT_OK, "run a");
+    CHECK(vt_hierarchy_run(b, NULL, NULL) == VT_OK, "run b");
+    CHECK(vt_hierarchy_run(b, NULL, NULL) == VT_E_INVALID, "second run refused");
+    vt_hierarchy_sites(a, NULL, 0, &na);
+    vt_hierarchy_sites(b, NULL, 0, &nb);
+    CHECK(na == 300 && nb == 300, "stopped at %zu / %zu tiles, expected 300", na, nb);
+    sa = malloc(na * sizeof *sa), sb = malloc(nb * sizeof *sb);
+    vt_hierarchy_sites(a, sa, na, &na);
+    vt_hierarchy_sites(b, sb, nb, &nb);
+    CHECK(na == nb && memcmp(sa, sb, na * sizeof *sa) == 0, "insertion sequences differ");
+    CHECK(vt_hierarchy_level_count(a) == 4, "levels 50, 100, 200 and the final 300: %zu",
+          vt_hierarchy_level_count(a));
+    {
+        struct vt_level l0, l3;
+        vt_hierarchy_level(a, 0, &l0);
+        vt_hierarchy_level(a, 3, &l3);
+        CHECK(l0.tiles == 50 && l3.tiles == 300, "level tile counts %zu %zu", l0.tiles, l3.tiles);
+        CHECK(l3.l2_pct < l0.l2_pct, "E2 falls from %g to %g", l0.l2_pct, l3.l2_pct);
+    }
+    CHECK(vt_hierarchy_report(a, VT_REPORT_MD, buf, sizeof buf, &len) == VT_OK &&
+              strstr(buf, "| Voronoi tiles | Error (p=∞) [%] | Error (p=2) [%] |") &&
+              strstr(buf, "\n| 300 | "),
+          "markdown report:\n%s", buf);
+    CHECK(vt_hierarchy_report(a, VT_REPORT_CSV, buf, sizeof buf, &len) == VT_OK &&
+              strncmp(buf, "Voronoi tiles,Error (p=inf) [%],Error (p=2) [%]\n50,", 50) == 0,
+          "csv report:\n%s", buf);
+    CHECK(vt_hierarchy_report(a, VT_REPORT_JSON, buf, sizeof buf, &len) == VT_OK &&
+              strstr(buf, "\"levels\":[{\"tiles\":50,"),
+          "json report:\n%s", buf);
+    CHECK(vt_hierarchy_report(a, VT_REPORT_JSON, buf, 10, &len) == VT_E_DST_TOO_SMALL && len > 10,
+          "small buffer");
+    vt_hierarchy_destroy(a);
+    vt_hierarchy_destroy(b);
+    free(z), free(sa), free(sb);
+}
+
+static void bad_input(void)
+{
+    float z[6] = { 1, 2, 3, 4, 5, 6 }, nanz[6] = { NAN, NAN, NAN, NAN, 1, 2 };
+    struct vt_hierarchy_params prm;
+    vt_hierarchy *h;
+    CHECK(vt_hierarchy_create_grid(z, 6, 1, NULL, NULL, &h) == VT_E_DEGENERATE, "1-row grid");
+    CHECK(vt_hierarchy_create_grid(nanz, 3, 2, NULL, NULL, &h) == VT_E_DEGENERATE,
+          "2 valid samples");
+    CHECK(vt_hierarchy_create_grid(z, 0, 2, NULL, NULL, &h) == VT_E_INVALID, "zero width");
+    vt_hierarchy_params_default(&prm);
+    prm.select = 7;
+    CHECK(vt_hierarchy_create_grid(z, 3, 2, &prm, NULL, &h) == VT_E_INVALID, "bad rule");
+    vt_hierarchy_params_default(&prm);
+    prm.max_rms_pct = -1;
+    CHECK(vt_hierarchy_create_grid(z, 3, 2, &prm, NULL, &h) == VT_E_INVALID, "bad bound");
+    vt_hierarchy_destroy(NULL);
+}
+
+int main(void)
+{
+    bad_input();
+    linear_exact_after_l0();
+    grid_case("grid-l2", 40, 30, 0.0, VT_SELECT_L2, 400, 1);
+    grid_case("grid-linf", 40, 30, 0.0, VT_SELECT_LINF, 400, 2);
+    grid_case("grid-nodata-l2", 40, 30, 0.15, VT_SELECT_L2, 300, 3);
+    grid_case("grid-nodata-linf", 37, 29, 0.3, VT_SELECT_LINF, 300, 4);
+    grid_case("grid-to-zero", 14, 11, 0.0, VT_SELECT_L2, 1000, 5);
+    grid_case("grid-l2sum", 40, 30, 0.1, VT_SELECT_L2SUM, 300, 8);
+    points_case("points-l2", 1000, VT_SELECT_L2, 250, 6);
+    points_case("points-linf", 1000, VT_SELECT_LINF, 250, 7);
+    determinism_and_report();
+    return t_report("test_hierarchy");
+}
