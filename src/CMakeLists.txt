@@ -28,7 +28,7 @@ if(VT_LIBM)
   target_link_libraries(voroterra PUBLIC ${VT_LIBM})
 endif()
 
-add_executable(voroterra_cli cli/main.c cli/cmd_triangulate.c)
+add_executable(voroterra_cli cli/main.c cli/cmd_triangulate.c cli/cmd_compress.c)
 target_include_directories(voroterra_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 set_target_properties(voroterra_cli PROPERTIES OUTPUT_NAME voroterra)
 target_link_libraries(voroterra_cli PRIVATE voroterra vt_datagen)

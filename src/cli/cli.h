@@ -19,5 +19,6 @@ int vt_cli_parse_wxh(const char *s, unsigned long hi, unsigned long *w, unsigned
 
 int vt_cmd_triangulate(int argc, char **argv);
 int vt_cmd_demo(int argc, char **argv);
+int vt_cmd_compress(int argc, char **argv);
 
 #endif

@@ -59,6 +59,8 @@ static void usage(FILE *f)
                "Terrain multiresolution compression with Voronoi hierarchies.\n"
                "\n"
                "commands:\n"
+               "  compress      build the Voronoi hierarchy of a height field and report the\n"
+               "                error per level (the paper's Crater Lake table)\n"
                "  demo          triangulate the embedded default terrain and print statistics\n"
                "  triangulate   build a Delaunay triangulation of a generated point set,\n"
                "                self-check it and print statistics\n"
@@ -85,6 +87,8 @@ int main(int argc, char **argv)
     }
     if (!strcmp(cmd, "triangulate"))
         return vt_cmd_triangulate(argc - 1, argv + 1);
+    if (!strcmp(cmd, "compress"))
+        return vt_cmd_compress(argc - 1, argv + 1);
     if (!strcmp(cmd, "demo"))
         return vt_cmd_demo(argc - 1, argv + 1);
     vt_cli_fail(VT_EXIT_USAGE, NULL, "unknown command '%s'", cmd);

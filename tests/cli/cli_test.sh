@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # CLI behaviour: outputs, one-line error messages and exit codes (0 ok, 1 usage,
-# 2 data error).  Usage: cli_test.sh PATH/TO/voroterra
+# 2 data error), and no partial output files on failure.
+# Usage: cli_test.sh PATH/TO/voroterra PATH/TO/vt-datagen
 set -u
 bin="$1"
+datagen="$2"
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 fails=0
@@ -49,6 +51,58 @@ expect 0 'sites +1363 \(duplicate points merged: 1637\)' -- triangulate --random
 expect 0 'self-check +ok.*' -- demo
 expect 0 '"points":154224,.*"check":"ok"' -- demo --json
 expect 1 "voroterra demo: unknown option '--bogus'" -- demo --bogus
+
+# ---- compress ----------------------------------------------------------------------
+"$datagen" caldera --size 60x50 -o "$tmp/cal.f32" >/dev/null 2>&1 || { echo "FAIL: vt-datagen"; fails=$((fails + 1)); }
+"$datagen" caldera --size 40x30 --holes 0.1 -o "$tmp/holes.f32" >/dev/null 2>&1
+"$datagen" franke --points 800 --box 0,0,100,80 -o "$tmp/pts.xyz" >/dev/null 2>&1
+cp "$tmp/cal.f32" "$tmp/bare.f32"
+expect 0 'usage: voroterra compress' -- compress --help
+expect 0 '^\| Voronoi tiles \| Error \(p=∞\) \[%\] \| Error \(p=2\) \[%\] \|' -- compress "$tmp/cal.f32" --tiles 300
+expect 0 '^\| 200 \| [0-9.]+ \| [0-9.]+ \|' -- compress "$tmp/cal.f32" --tiles 300 --quiet
+expect 0 'E2 [0-9.]+ %, Einf' -- compress "$tmp/bare.f32" --size 60x50 --tiles 100
+expect 0 '\(0 no-data skipped\)' -- compress "$tmp/cal.f32" --tiles 50
+expect 0 '[1-9][0-9]* no-data skipped' -- compress "$tmp/holes.f32" --tiles 100
+expect 0 '\| 20 \|' -- compress "$tmp/cal.f32" --levels 10,20,30 --tiles 30
+expect 0 'tiles' -- compress "$tmp/cal.f32" --rms 1% --select linf
+expect 0 'tiles' -- compress "$tmp/cal.f32" --max-error 5 --select l2sum
+expect 0 'tiles' -- compress "$tmp/pts.xyz" --tiles 200 --report "$tmp/p.json" --sites "$tmp/p_sites.xyz"
+grep -q '"levels":\[{"tiles":100,' "$tmp/p.json" || { echo "FAIL: json report"; fails=$((fails + 1)); }
+[ "$(wc -l <"$tmp/p_sites.xyz")" -eq 200 ] || { echo "FAIL: --sites line count"; fails=$((fails + 1)); }
+expect 0 'tiles' -- compress "$tmp/cal.f32" --tiles 120 --report "$tmp/t.csv" --sites "$tmp/t.xyz"
+head -1 "$tmp/t.csv" | grep -q '^Voronoi tiles,Error (p=inf) \[%\],Error (p=2) \[%\]$' || { echo "FAIL: csv header"; fails=$((fails + 1)); }
+[ "$(wc -l <"$tmp/t.xyz")" -eq 120 ] || { echo "FAIL: grid --sites line count"; fails=$((fails + 1)); }
+# sites are samples of the grid in input coordinates: x = col, y = -row
+awk '$1 != int($1) || $2 > 0 || $1 < 0 || $1 > 59 || $2 < -49 { bad = 1 } END { exit bad }' "$tmp/t.xyz" \
+    || { echo "FAIL: --sites coordinates"; fails=$((fails + 1)); }
+# deterministic output
+"$bin" compress "$tmp/cal.f32" --tiles 150 --quiet --sites "$tmp/a.xyz" >/dev/null
+"$bin" compress "$tmp/cal.f32" --tiles 150 --quiet --sites "$tmp/b.xyz" >/dev/null
+cmp -s "$tmp/a.xyz" "$tmp/b.xyz" || { echo "FAIL: identical runs differ"; fails=$((fails + 1)); }
+# duplicates in scattered input are merged, and said so
+{ cat "$tmp/pts.xyz"; head -5 "$tmp/pts.xyz"; } >"$tmp/dup.xyz"
+expect 0 'merged 5 points that share a lattice position' -- compress "$tmp/dup.xyz" --tiles 50
+# errors
+expect 1 'voroterra compress: no input file' -- compress
+expect 1 "voroterra compress: unknown option '--bogus'" -- compress "$tmp/cal.f32" --bogus
+expect 1 'unknown input format' -- compress "$tmp/cal.png"
+expect 1 '--tiles needs a count' -- compress "$tmp/cal.f32" --tiles 2
+expect 1 '--rms needs a percentage' -- compress "$tmp/cal.f32" --rms abc
+expect 1 '--select needs l2, linf or l2sum' -- compress "$tmp/cal.f32" --select best
+expect 1 '--levels needs ascending' -- compress "$tmp/cal.f32" --levels 200,100
+expect 1 '--report needs -, FILE.md' -- compress "$tmp/cal.f32" --report out.txt
+expect 2 "voroterra compress: $tmp/missing.f32: cannot open" -- compress "$tmp/missing.f32" --size 4x4
+expect 1 'no size given \(--size WxH\) and no sidecar' -- compress "$tmp/nosidecar.f32"
+expect 2 'bytes, but 61x50 float32 samples need' -- compress "$tmp/bare.f32" --size 61x50
+printf '1 2 3\n4 5\n' >"$tmp/bad.xyz"
+expect 2 "$tmp/bad.xyz:2: expected 3 numbers" -- compress "$tmp/bad.xyz"
+printf '0 0 1\n1 1 2\n2 2 3\n' >"$tmp/line.xyz"
+expect 2 'fewer than 3 non-collinear points' -- compress "$tmp/line.xyz"
+# no partial output when a write fails
+expect 2 'cannot create' -- compress "$tmp/cal.f32" --tiles 50 --report "$tmp/nodir/r.md"
+[ ! -e "$tmp/nodir/r.md" ] || { echo "FAIL: partial report"; fails=$((fails + 1)); }
+expect 2 'cannot create' -- compress "$tmp/cal.f32" --tiles 50 --report "$tmp/r.md" --sites "$tmp/nodir/s.xyz"
+ls "$tmp"/r.md.tmp.* >/dev/null 2>&1 && { echo "FAIL: temporary file left"; fails=$((fails + 1)); }
 
 if [ "$fails" -ne 0 ]; then
     echo "cli_test: $fails failures"
