@@ -246,9 +246,10 @@ static void demo_usage(FILE *f)
 {
     fprintf(f, "usage: voroterra demo [--json]\n"
                "\n"
-               "Triangulate the sample positions of the embedded default input (a synthetic\n"
-               "Crater Lake analogue, 336 x 459 grid, from data-gen) with the exact Delaunay\n"
-               "core, self-check it, build every Voronoi tile and print statistics.\n");
+               "The embedded default input (a synthetic Crater Lake analogue, 336 x 459 grid,\n"
+               "from data-gen): triangulate its sample positions with the exact Delaunay core,\n"
+               "self-check it and build every Voronoi tile; then build its Voronoi hierarchy\n"
+               "to 2000 tiles and print the error table per level.\n");
 }
 
 int vt_cmd_demo(int argc, char **argv)
@@ -295,6 +296,36 @@ int vt_cmd_demo(int argc, char **argv)
              zmax);
     code = run(cmd, what, xy, k, 0, 1, 1, json);
     free(xy);
+    if (code == VT_EXIT_OK && !json) {
+        /* The main job: the Voronoi hierarchy of the default input and its table. */
+        struct vt_hierarchy_params prm;
+        struct vt_hierarchy_info info;
+        vt_hierarchy *hier = NULL;
+        char *rep = NULL;
+        size_t len = 0;
+        double t0 = now();
+        int st;
+        vt_hierarchy_params_default(&prm);
+        prm.max_tiles = 2000;
+        st = vt_hierarchy_create_grid(z, w, h, &prm, NULL, &hier);
+        if (st == VT_OK)
+            st = vt_hierarchy_run(hier, NULL, NULL);
+        if (st == VT_OK)
+            st = vt_hierarchy_report(hier, VT_REPORT_MD, NULL, 0, &len) == VT_E_DST_TOO_SMALL
+                     ? VT_OK
+                     : VT_E_CHECK;
+        if (st == VT_OK && (rep = malloc(len + 1)) != NULL &&
+            vt_hierarchy_report(hier, VT_REPORT_MD, rep, len + 1, &len) == VT_OK) {
+            vt_hierarchy_info(hier, &info);
+            printf("\nVoronoi hierarchy (the paper's rule, to %zu tiles, %.3f s):\n\n%s",
+                   info.tiles, now() - t0, rep);
+        } else {
+            code =
+                vt_cli_fail(VT_EXIT_DATA, cmd, "hierarchy: %s", vt_strerror(st ? st : VT_E_NOMEM));
+        }
+        free(rep);
+        vt_hierarchy_destroy(hier);
+    }
     vt_datagen_free(z);
     return code;
 }
