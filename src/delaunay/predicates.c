@@ -32,26 +32,10 @@ void vt__pred_stats_get(struct vt__pred_stats *out)
 
 /* ---- integer incircle ------------------------------------------------------- */
 
-/* Shewchuk's static error bound for the incircle filter: (10 + 96 eps) eps with
- * eps = 2^-53.  Our differences are exact integers, so the bound is conservative. */
-#define ICC_ERRBOUND_A ((10.0 + 96.0 * DBL_EPSILON / 2) * (DBL_EPSILON / 2))
+/* The incircle filter uses Shewchuk's static bound VT__ICC_BOUND = (10 + 96 eps) eps,
+ * eps = 2^-53 (predicates.h); our differences are exact integers, so it is
+ * conservative. */
 #define TWO_POW_53 9007199254740992.0
-
-/* Shewchuk's incircle in double from the differences to d, and its permanent (the
- * same sum with absolute values) for the error bound. */
-static inline double incircle_approx(double adx, double ady, double bdx, double bdy, double cdx,
-                                     double cdy, double *perm)
-{
-    double bdxcdy = bdx * cdy, cdxbdy = cdx * bdy;
-    double cdxady = cdx * ady, adxcdy = adx * cdy;
-    double adxbdy = adx * bdy, bdxady = bdx * ady;
-    double alift = adx * adx + ady * ady;
-    double blift = bdx * bdx + bdy * bdy;
-    double clift = cdx * cdx + cdy * cdy;
-    *perm = (fabs(bdxcdy) + fabs(cdxbdy)) * alift + (fabs(cdxady) + fabs(adxcdy)) * blift +
-            (fabs(adxbdy) + fabs(bdxady)) * clift;
-    return alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) + clift * (adxbdy - bdxady);
-}
 
 static int incircle_exact128(struct vt__pt a, struct vt__pt b, struct vt__pt c, struct vt__pt d)
 {
@@ -71,14 +55,14 @@ static int incircle_exact128(struct vt__pt a, struct vt__pt b, struct vt__pt c, 
 int vt__incircle_i(struct vt__pt a, struct vt__pt b, struct vt__pt c, struct vt__pt d)
 {
     double perm,
-        det = incircle_approx((double)a.x - d.x, (double)a.y - d.y, (double)b.x - d.x,
-                              (double)b.y - d.y, (double)c.x - d.x, (double)c.y - d.y, &perm);
+        det = vt__incircle_approx((double)a.x - d.x, (double)a.y - d.y, (double)b.x - d.x,
+                                  (double)b.y - d.y, (double)c.x - d.x, (double)c.y - d.y, &perm);
 
     /* Below 2^53 every product and partial sum is an exactly representable integer,
      * so det is exact (this is the common case on grids, where det is often 0). */
     if (perm < TWO_POW_53)
         return (det > 0) - (det < 0);
-    if (det > ICC_ERRBOUND_A * perm || -det > ICC_ERRBOUND_A * perm)
+    if (det > VT__ICC_BOUND * perm || -det > VT__ICC_BOUND * perm)
         return det > 0 ? 1 : -1;
     g_stats.incircle_exact++;
     return incircle_exact128(a, b, c, d);
@@ -210,20 +194,12 @@ double vt__query_coord(double v)
 
 /* ---- query predicates -------------------------------------------------------- */
 
-#define CCW_ERRBOUND_A ((3.0 + 16.0 * DBL_EPSILON / 2) * (DBL_EPSILON / 2))
-
-int vt__orient2d_q(struct vt__pt a, struct vt__pt b, double qx, double qy)
+int vt__orient2d_q_exact(struct vt__pt a, struct vt__pt b, double qx, double qy)
 {
     double bx = (double)b.x - a.x, by = (double)b.y - a.y; /* exact: |.| < 2^31 */
-    double qxa = qx - a.x, qya = qy - a.y;
-    double l = bx * qya, r = by * qxa;
-    double det = l - r;
-    double bound = CCW_ERRBOUND_A * (fabs(l) + fabs(r));
     double e[EXP_MAX], hi, lo;
     int n = 0;
 
-    if (det > bound || -det > bound)
-        return det > 0 ? 1 : -1;
     g_stats.query_exact++;
     /* det = bx*(qy - ay) - by*(qx - ax) with each difference as an exact pair. */
     two_diff(qy, (double)a.y, &hi, &lo);
@@ -235,18 +211,13 @@ int vt__orient2d_q(struct vt__pt a, struct vt__pt b, double qx, double qy)
     return exp_sign(e, n);
 }
 
-int vt__incircle_q(struct vt__pt a, struct vt__pt b, struct vt__pt c, double qx, double qy)
+int vt__incircle_q_exact(struct vt__pt a, struct vt__pt b, struct vt__pt c, double qx, double qy)
 {
-    double perm,
-        det = incircle_approx(a.x - qx, a.y - qy, b.x - qx, b.y - qy, c.x - qx, c.y - qy, &perm);
-    double bound = ICC_ERRBOUND_A * perm;
     int64_t b1x, b1y, c1x, c1y, o, bl, cl;
     __int128 p, qc;
     double x1, x2, y1, y2, lsum[EXP_MAX], d[EXP_MAX], parts[3];
     int nl = 0, nd = 0, i, k;
 
-    if (det > bound || -det > bound)
-        return det > 0 ? 1 : -1;
     g_stats.query_exact++;
 
     /* Translate a to the origin: incircle(a,b,c,q) = -D with
@@ -289,18 +260,12 @@ int vt__incircle_q(struct vt__pt a, struct vt__pt b, struct vt__pt c, double qx,
     return -exp_sign(d, nd);
 }
 
-int vt__closer_q(struct vt__pt a, struct vt__pt b, double qx, double qy)
+int vt__closer_q_exact(struct vt__pt a, struct vt__pt b, double qx, double qy)
 {
-    double ax = qx - a.x, ay = qy - a.y, bx = qx - b.x, by = qy - b.y;
-    double da = ax * ax + ay * ay, db = bx * bx + by * by;
-    double diff = da - db;
-    double bound = 10.0 * (DBL_EPSILON / 2) * (da + db);
     double e[EXP_MAX], parts[3];
     int64_t ka, kb;
     int n = 0, k;
 
-    if (diff > bound || -diff > bound)
-        return diff > 0 ? 1 : -1;
     g_stats.query_exact++;
     /* |q-a|^2 - |q-b|^2 = (|a|^2 - |b|^2) - 2 qx (ax - bx) - 2 qy (ay - by). */
     ka = (int64_t)a.x * a.x + (int64_t)a.y * a.y;

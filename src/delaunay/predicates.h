@@ -33,6 +33,8 @@
 #ifndef VT_DELAUNAY_PREDICATES_H
 #define VT_DELAUNAY_PREDICATES_H
 
+#include <float.h>
+#include <math.h>
 #include <stdint.h>
 
 #define VT__COORD_BITS 30
@@ -73,14 +75,70 @@ int vt__incircle_sos(struct vt__pt a, struct vt__pt b, struct vt__pt c, struct v
  * has already rejected non-finite values. */
 double vt__query_coord(double v);
 
+/*
+ * Predicates with a double query q.  The floating-point filters are inline (they run
+ * millions of times per second in interpolation); only undecided cases call the
+ * exact expansion arithmetic of predicates.c.  The error bounds are Shewchuk's
+ * ccwerrboundA / iccerrboundA; like everything in the project they assume plain IEEE
+ * double arithmetic without fused multiply-add (-ffp-contract=off, set globally).
+ */
+#define VT__EPS (DBL_EPSILON / 2)
+#define VT__CCW_BOUND ((3.0 + 16.0 * VT__EPS) * VT__EPS)
+#define VT__ICC_BOUND ((10.0 + 96.0 * VT__EPS) * VT__EPS)
+
+int vt__orient2d_q_exact(struct vt__pt a, struct vt__pt b, double qx, double qy);
+int vt__incircle_q_exact(struct vt__pt a, struct vt__pt b, struct vt__pt c, double qx, double qy);
+int vt__closer_q_exact(struct vt__pt a, struct vt__pt b, double qx, double qy);
+
 /* Exact orient2d(a, b, q) for lattice a, b and a double query q. */
-int vt__orient2d_q(struct vt__pt a, struct vt__pt b, double qx, double qy);
+static inline int vt__orient2d_q(struct vt__pt a, struct vt__pt b, double qx, double qy)
+{
+    double bx = (double)b.x - a.x, by = (double)b.y - a.y; /* exact: |.| < 2^31 */
+    double l = bx * (qy - a.y), r = by * (qx - a.x);
+    double det = l - r, bound = VT__CCW_BOUND * (fabs(l) + fabs(r));
+    if (det > bound || -det > bound)
+        return det > 0 ? 1 : -1;
+    return vt__orient2d_q_exact(a, b, qx, qy);
+}
+
+/* Shewchuk's incircle in double from the differences to the fourth point, and its
+ * permanent (the same sum of absolute values) for the error bound. */
+static inline double vt__incircle_approx(double adx, double ady, double bdx, double bdy, double cdx,
+                                         double cdy, double *perm)
+{
+    double bdxcdy = bdx * cdy, cdxbdy = cdx * bdy;
+    double cdxady = cdx * ady, adxcdy = adx * cdy;
+    double adxbdy = adx * bdy, bdxady = bdx * ady;
+    double alift = adx * adx + ady * ady;
+    double blift = bdx * bdx + bdy * bdy;
+    double clift = cdx * cdx + cdy * cdy;
+    *perm = (fabs(bdxcdy) + fabs(cdxbdy)) * alift + (fabs(cdxady) + fabs(adxcdy)) * blift +
+            (fabs(adxbdy) + fabs(bdxady)) * clift;
+    return alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) + clift * (adxbdy - bdxady);
+}
 
 /* Exact incircle(a, b, c, q) for a lattice triangle and a double query q. */
-int vt__incircle_q(struct vt__pt a, struct vt__pt b, struct vt__pt c, double qx, double qy);
+static inline int vt__incircle_q(struct vt__pt a, struct vt__pt b, struct vt__pt c, double qx,
+                                 double qy)
+{
+    double perm, det = vt__incircle_approx(a.x - qx, a.y - qy, b.x - qx, b.y - qy, c.x - qx,
+                                           c.y - qy, &perm);
+    double bound = VT__ICC_BOUND * perm;
+    if (det > bound || -det > bound)
+        return det > 0 ? 1 : -1;
+    return vt__incircle_q_exact(a, b, c, qx, qy);
+}
 
 /* Exact sign of |q - a|^2 - |q - b|^2 (negative: q is closer to a). */
-int vt__closer_q(struct vt__pt a, struct vt__pt b, double qx, double qy);
+static inline int vt__closer_q(struct vt__pt a, struct vt__pt b, double qx, double qy)
+{
+    double ax = qx - a.x, ay = qy - a.y, bx = qx - b.x, by = qy - b.y;
+    double da = ax * ax + ay * ay, db = bx * bx + by * by;
+    double diff = da - db, bound = 10.0 * VT__EPS * (da + db);
+    if (diff > bound || -diff > bound)
+        return diff > 0 ? 1 : -1;
+    return vt__closer_q_exact(a, b, qx, qy);
+}
 
 /* Statistics of how often the exact paths ran (for benchmarks and tests only;
  * per-thread counters are not worth it, so they are approximate under threads). */

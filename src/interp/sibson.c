@@ -117,9 +117,9 @@ static void circumcentre(double ax, double ay, double bx, double by, double cx, 
 {
     double bxa = bx - ax, bya = by - ay, cxa = cx - ax, cya = cy - ay;
     double b2 = bxa * bxa + bya * bya, c2 = cxa * cxa + cya * cya;
-    double d = 2.0 * (bxa * cya - bya * cxa);
-    *ox = ax + (cya * b2 - bya * c2) / d;
-    *oy = ay + (bxa * c2 - cxa * b2) / d;
+    double inv = 0.5 / (bxa * cya - bya * cxa); /* one division for both coordinates */
+    *ox = ax + (cya * b2 - bya * c2) * inv;
+    *oy = ay + (bxa * c2 - cxa * b2) * inv;
 }
 
 /* Circumcentre of lattice triangle t relative to q, from its vertices rotated to
@@ -329,7 +329,7 @@ static int coords(vt_sibson *s, double x, double y)
     const vt_delaunay *dt = s->dt;
     const uint32_t *v;
     int32_t t;
-    int r, j, o[3];
+    int r, j;
 
     if ((r = check_query(&x, &y)) != VT_OK)
         return r;
@@ -354,10 +354,11 @@ static int coords(vt_sibson *s, double x, double y)
             return VT_OK;
         }
     }
-    for (j = 0; j < 3; j++)
-        o[j] = vt__orient2d_q(dt->pts[v[j]], dt->pts[v[(j + 1) % 3]], x, y);
     for (j = 0; j < 3; j++) {
-        if (o[j] == 0 && vt__tri_is_inf(dt, vt__tri_of(vt__twin(dt, 4 * t + j)))) {
+        /* only hull edges need the orientation test (their neighbour records are
+         * loaded by the cavity search anyway) */
+        if (vt__tri_is_inf(dt, vt__tri_of(vt__twin(dt, 4 * t + j))) &&
+            vt__orient2d_q(dt->pts[v[j]], dt->pts[v[(j + 1) % 3]], x, y) == 0) {
             /* On a hull edge: the 1-D limit, linear along the edge, measured from the
              * smaller endpoint so that the result is canonical. */
             uint32_t a = v[j], b = v[(j + 1) % 3];
