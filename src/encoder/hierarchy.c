@@ -734,7 +734,12 @@ int vt_hierarchy_step(vt_hierarchy *h)
     if (h->hp[which].n == 0)
         return VT_E_NOT_FOUND;
     m = h->hp[which].a[0];
-    if (tile_key(h, which, m) == 0.0 || h->tiles[m].argmax == NONE)
+    /* Squared errors below the fixed-point resolution (2^-61 amplitude^2) make a
+     * tile's l2 key 0 while its errors are not: fall back to the largest error, so
+     * that "every error is zero" is exact. */
+    if (which == 0 && tile_key(h, 0, m) == 0.0)
+        m = h->hp[1].a[0];
+    if (tile_key(h, 1, m) == 0.0 || h->tiles[m].argmax == NONE)
         return VT_E_NOT_FOUND; /* every error is zero */
     p = h->tiles[m].argmax;
     position(h, p, &x, &y);

@@ -152,6 +152,60 @@ static void linear_exact_after_l0(void)
     free(z);
 }
 
+/* Samples of a Sibson interpolant of k sites: the 4 corners (value 0) and k-4
+ * interior peaks (values 100..150, so that each is the largest remaining error).
+ * Greedy insertion of the largest error must find exactly those sites and reach zero
+ * error, bit for bit, within k sites.  (With arbitrary site values the largest errors
+ * are not at the generating sites, and no error-driven rule can promise that.)  The
+ * tile-based rules must reach zero too, and are reported. */
+static void sibson_surface(int select, uint64_t seed)
+{
+    const int W = 41, H = 33, K = 12;
+    int32_t gen[2 * 12], *xy = malloc(2 * (size_t)W * H * sizeof *xy);
+    double gv[12], *z = malloc((size_t)W * H * sizeof *z);
+    vt_delaunay *dt;
+    vt_sibson *sb;
+    vt_hierarchy *h;
+    struct vt_hierarchy_params prm;
+    struct vt_hierarchy_info info;
+    int k, r, steps = 0;
+    size_t i;
+    gen[0] = 0, gen[1] = 0, gen[2] = W - 1, gen[3] = 0;
+    gen[4] = W - 1, gen[5] = H - 1, gen[6] = 0, gen[7] = H - 1;
+    for (k = 4; k < K; k++)
+        gen[2 * k] = 3 + t_randint(&seed, W - 6), gen[2 * k + 1] = 3 + t_randint(&seed, H - 6);
+    vt_delaunay_create(0, NULL, &dt);
+    for (k = 0; k < K; k++) {
+        uint32_t id;
+        if (vt_delaunay_insert(dt, gen[2 * k], gen[2 * k + 1], VT_NO_SITE, &id) == VT_OK)
+            gv[id] = k < 4 ? 0.0 : 100 + 50 * t_unif(&seed);
+    }
+    vt_sibson_create(dt, NULL, &sb);
+    for (i = 0; i < (size_t)W * H; i++) {
+        xy[2 * i] = (int32_t)(i % W), xy[2 * i + 1] = (int32_t)(i / W);
+        vt_sibson_value(sb, gv, 1, xy[2 * i], xy[2 * i + 1], &z[i]);
+    }
+    vt_hierarchy_params_default(&prm);
+    prm.select = select;
+    r = vt_hierarchy_create_points((size_t)W * H, xy, z, &prm, NULL, &h, NULL);
+    CHECK(r == VT_OK, "sibson surface: create");
+    while ((r = vt_hierarchy_step(h)) == VT_OK)
+        steps++;
+    vt_hierarchy_info(h, &info);
+    CHECK(r == VT_E_NOT_FOUND && info.linf == 0.0,
+          "sibson surface (rule %d): stopped with %s at Einf %g", select, vt_strerror(r),
+          info.linf);
+    CHECK(select != VT_SELECT_LINF || info.tiles <= (size_t)vt_delaunay_site_count(dt),
+          "sibson surface (rule %d): zero error only after %zu sites, the surface has %zu", select,
+          info.tiles, vt_delaunay_site_count(dt));
+    printf("sibson surface (rule %d): zero error with %zu sites (surface of %zu)\n", select,
+           info.tiles, vt_delaunay_site_count(dt));
+    vt_hierarchy_destroy(h);
+    vt_sibson_destroy(sb);
+    vt_delaunay_destroy(dt);
+    free(xy), free(z);
+}
+
 static void determinism_and_report(void)
 {
     uint32_t w = 80, hh = 70;
@@ -236,6 +290,9 @@ int main(void)
     grid_case("grid-l2sum", 40, 30, 0.1, VT_SELECT_L2SUM, 300, 8);
     points_case("points-l2", 1000, VT_SELECT_L2, 250, 6);
     points_case("points-linf", 1000, VT_SELECT_LINF, 250, 7);
+    sibson_surface(VT_SELECT_L2, 21);
+    sibson_surface(VT_SELECT_LINF, 22);
+    sibson_surface(VT_SELECT_L2SUM, 23);
     determinism_and_report();
     return t_report("test_hierarchy");
 }
