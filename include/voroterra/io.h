@@ -63,6 +63,8 @@ VT_API void vt_io_points_free(struct vt_points *p);
  */
 struct vt_lattice {
     double x0, y0, step;
+    int decimals; /* step = 10^-decimals (decimals may be <= 0), or -100 for a non-decimal
+                     step: lets writers print positions with exactly the input's digits */
 };
 VT_API int vt_io_quantise(const struct vt_points *p, struct vt_lattice *lat, int32_t *xy,
                           uint8_t *keep, size_t *merged);

@@ -108,10 +108,15 @@ bad:
     return -1;
 }
 
-/* Shortest decimal that reads back to the same double. */
-static void fmt_num(char *buf, size_t cap, double v)
+/* Shortest decimal that reads back to the same double; with decimals >= 0, exactly
+ * that many digits after the point (positions of a decimal lattice). */
+static void fmt_num(char *buf, size_t cap, double v, int decimals)
 {
     int prec;
+    if (decimals >= 0 && decimals <= 12) {
+        snprintf(buf, cap, "%.*f", decimals, v);
+        return;
+    }
     for (prec = 15; prec <= 17; prec++) {
         snprintf(buf, cap, "%.*g", prec, v);
         if (strtod(buf, NULL) == v)
@@ -124,11 +129,12 @@ struct buf {
     size_t len, cap;
 };
 
-static int buf_line(struct buf *b, double x, double y, double z)
+static int buf_line(struct buf *b, double x, double y, double z, int decimals)
 {
-    char sx[32], sy[32], sz[32];
+    char sx[64], sy[64], sz[32];
     size_t need;
-    fmt_num(sx, sizeof sx, x), fmt_num(sy, sizeof sy, y), fmt_num(sz, sizeof sz, z);
+    fmt_num(sx, sizeof sx, x, decimals), fmt_num(sy, sizeof sy, y, decimals);
+    fmt_num(sz, sizeof sz, z, -1);
     need = strlen(sx) + strlen(sy) + strlen(sz) + 4;
     if (b->len + need > b->cap) {
         size_t nc = b->cap ? 2 * b->cap : 1 << 16;
@@ -349,7 +355,7 @@ int vt_cmd_compress(int argc, char **argv)
             } else {
                 px = g.x0 + (double)x * g.dx, py = g.y0 - (double)y * g.dy;
             }
-            if (buf_line(&b, px, py, zz)) {
+            if (buf_line(&b, px, py, zz, scattered ? lat.decimals : -1)) {
                 free(ss), free(b.p);
                 code = vt_cli_fail(VT_EXIT_DATA, cmd, "out of memory");
                 goto out;

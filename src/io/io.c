@@ -345,12 +345,14 @@ int vt_io_quantise(const struct vt_points *p, struct vt_lattice *lat, int32_t *x
     if (!isfinite(ext))
         return VT_E_RANGE;
     /* the coarsest decimal step the data lies on keeps positions exact */
+    lat->decimals = -100;
     for (k = 6; k >= -9; k--) {
         double s = pow(10.0, k);
         if (ext / s > (double)VT_COORD_MAX)
             break;
         if (on_step(p, minx, miny, s)) {
             step = s;
+            lat->decimals = -k;
             break;
         }
     }
