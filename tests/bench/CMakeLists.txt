@@ -12,4 +12,5 @@ target_link_libraries(vt_bench PRIVATE voroterra vt_datagen)
 target_compile_options(vt_bench PRIVATE ${VT_WARNINGS})
 string(TOUPPER "${CMAKE_BUILD_TYPE}" VT_BT)
 target_compile_definitions(vt_bench PRIVATE VT_BENCH_COMMIT="${VT_COMMIT}"
+  VT_BENCH_SRCDIR="${PROJECT_SOURCE_DIR}"
   VT_BENCH_FLAGS="${CMAKE_BUILD_TYPE} ${CMAKE_C_FLAGS_${VT_BT}} -ffp-contract=off")

@@ -493,8 +493,35 @@ static int bench_encode(int argc, char **argv)
     return rc;
 }
 
+/* The commit of the source tree, asked at run time ("+dirty" with local changes);
+ * falls back to the one seen when CMake configured. */
+static void source_commit(char *out, size_t cap)
+{
+#ifdef VT_BENCH_SRCDIR
+    char cmd[4096];
+    FILE *p;
+    snprintf(cmd, sizeof cmd,
+             "git -C '%s' rev-parse --short HEAD 2>/dev/null && "
+             "git -C '%s' status --porcelain --untracked-files=no 2>/dev/null | head -1",
+             VT_BENCH_SRCDIR, VT_BENCH_SRCDIR);
+    p = popen(cmd, "r");
+    if (p) {
+        char line[256], dirty[256];
+        if (fgets(line, sizeof line, p)) {
+            line[strcspn(line, "\n")] = 0;
+            snprintf(out, cap, "%s%s", line, fgets(dirty, sizeof dirty, p) ? "+dirty" : "");
+            pclose(p);
+            return;
+        }
+        pclose(p);
+    }
+#endif
+    snprintf(out, cap, "%s", VT_BENCH_COMMIT);
+}
+
 static void print_meta(void)
 {
+    char commit[300];
     struct utsname u;
     char model[256] = "unknown";
     FILE *f = fopen("/proc/cpuinfo", "r");
@@ -512,6 +539,7 @@ static void print_meta(void)
         fclose(f);
     }
     uname(&u);
+    source_commit(commit, sizeof commit);
     printf("{\"bench\":\"meta\",\"cpu\":\"%s\",\"cores\":%ld,\"kernel\":\"%s %s\","
            "\"compiler\":\"%s\",\"flags\":\"%s\",\"commit\":\"%s\",\"version\":\"%s\"}\n",
            model, sysconf(_SC_NPROCESSORS_ONLN), u.sysname, u.release,
@@ -522,7 +550,7 @@ static void print_meta(void)
 #else
            "unknown",
 #endif
-           VT_BENCH_FLAGS, VT_BENCH_COMMIT, vt_version_string());
+           VT_BENCH_FLAGS, commit, vt_version_string());
 }
 
 static int bench_delaunay(int argc, char **argv)
