@@ -716,17 +716,16 @@ int vt_delaunay_hull(const vt_delaunay *dt, uint32_t *out, size_t cap, size_t *c
     return k <= cap ? VT_OK : VT_E_DST_TOO_SMALL;
 }
 
-static int check_query(double *x, double *y)
+/* The common start of the public queries: validate the point, walk from the hint. */
+static int locate_query(const vt_delaunay *dt, double *x, double *y, uint32_t hint, int32_t *t)
 {
-    if (!isfinite(*x) || !isfinite(*y))
-        return VT_E_NONFINITE;
-    /* Far beyond the lattice the answer is still well defined, but exactness of the
-     * expansion arithmetic is only argued for |q| <= 2^40. */
-    if (fabs(*x) > 0x1p40 || fabs(*y) > 0x1p40)
-        return VT_E_RANGE;
-    *x = vt__query_coord(*x);
-    *y = vt__query_coord(*y);
-    return VT_OK;
+    int r = vt__query_check(x, y);
+    if (r != VT_OK)
+        return r;
+    if (!dt->is2d)
+        return VT_E_DEGENERATE;
+    *t = vt__locate_q(dt, *x, *y, vt__start_tri(dt, hint));
+    return *t < 0 ? VT_E_CHECK : VT_OK;
 }
 
 int vt_delaunay_locate(const vt_delaunay *dt, double x, double y, uint32_t hint, uint32_t tri[3],
@@ -736,13 +735,8 @@ int vt_delaunay_locate(const vt_delaunay *dt, double x, double y, uint32_t hint,
     int r, j, zeros = 0;
     if (!dt || !tri || !where)
         return VT_E_INVALID;
-    if ((r = check_query(&x, &y)) != VT_OK)
+    if ((r = locate_query(dt, &x, &y, hint, &t)) != VT_OK)
         return r;
-    if (!dt->is2d)
-        return VT_E_DEGENERATE;
-    t = vt__locate_q(dt, x, y, vt__start_tri(dt, hint));
-    if (t < 0)
-        return VT_E_CHECK;
     if (vt__tri_is_inf(dt, t)) {
         int kinf;
         inf_edge(dt, t, &tri[1], &tri[0], &kinf);
@@ -801,13 +795,8 @@ int vt_delaunay_nearest(const vt_delaunay *dt, double x, double y, uint32_t hint
     uint32_t v;
     if (!dt || !site)
         return VT_E_INVALID;
-    if ((r = check_query(&x, &y)) != VT_OK)
+    if ((r = locate_query(dt, &x, &y, hint, &t)) != VT_OK)
         return r;
-    if (!dt->is2d)
-        return VT_E_DEGENERATE;
-    t = vt__locate_q(dt, x, y, vt__start_tri(dt, hint));
-    if (t < 0)
-        return VT_E_CHECK;
     v = dt->tri[t].v[0];
     if (v == VT__INF)
         v = dt->tri[t].v[1];

@@ -10,6 +10,7 @@
  * below at compile time.
  */
 #include "delaunay/predicates.h"
+#include "voroterra/status.h"
 
 #include <float.h>
 #include <math.h>
@@ -190,6 +191,17 @@ static void split128(__int128 v, double out[3])
 double vt__query_coord(double v)
 {
     return fabs(v) < 0x1p-400 ? 0.0 : v;
+}
+
+int vt__query_check(double *x, double *y)
+{
+    if (!isfinite(*x) || !isfinite(*y))
+        return VT_E_NONFINITE;
+    if (fabs(*x) > 0x1p40 || fabs(*y) > 0x1p40)
+        return VT_E_RANGE;
+    *x = vt__query_coord(*x);
+    *y = vt__query_coord(*y);
+    return VT_OK;
 }
 
 /* ---- query predicates -------------------------------------------------------- */

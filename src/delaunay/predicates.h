@@ -75,6 +75,11 @@ int vt__incircle_sos(struct vt__pt a, struct vt__pt b, struct vt__pt c, struct v
  * has already rejected non-finite values. */
 double vt__query_coord(double v);
 
+/* Validate and normalise a query point: VT_E_NONFINITE for NaN/inf, VT_E_RANGE beyond
+ * |q| = 2^40 (where the exactness argument of the expansion arithmetic stops), else
+ * VT_OK with both coordinates passed through vt__query_coord. */
+int vt__query_check(double *x, double *y);
+
 /*
  * Predicates with a double query q.  The floating-point filters are inline (they run
  * millions of times per second in interpolation); only undecided cases call the

@@ -618,6 +618,26 @@ static int new_handle(const struct vt_hierarchy_params *params, const struct vt_
     return VT_OK;
 }
 
+/* With the values in h->f: mark no-data (non-finite), build everything, hand over. */
+static int finish_create(vt_hierarchy *h, vt_hierarchy **out)
+{
+    size_t k;
+    int r;
+    for (k = 0; k < h->n; k++) {
+        h->valid[k] = isfinite(h->f[k]) ? 1 : 0;
+        if (!h->valid[k])
+            h->f[k] = NAN;
+        h->nvalid += h->valid[k];
+    }
+    h->nodata = h->n - h->nvalid;
+    if ((r = init_common(h)) != VT_OK) {
+        vt_hierarchy_destroy(h);
+        return r;
+    }
+    *out = h;
+    return VT_OK;
+}
+
 int vt_hierarchy_create_grid(const float *z, uint32_t w, uint32_t hh,
                              const struct vt_hierarchy_params *params,
                              const struct vt_allocator *alloc, vt_hierarchy **out)
@@ -637,16 +657,9 @@ int vt_hierarchy_create_grid(const float *z, uint32_t w, uint32_t hh,
     h->grid = 1, h->w = w, h->h = hh;
     if ((r = alloc_arrays(h, n)) != VT_OK)
         goto fail;
-    for (k = 0; k < n; k++) {
-        h->valid[k] = isfinite(z[k]) ? 1 : 0;
-        h->f[k] = h->valid[k] ? (double)z[k] : NAN;
-        h->nvalid += h->valid[k];
-    }
-    h->nodata = n - h->nvalid;
-    if ((r = init_common(h)) != VT_OK)
-        goto fail;
-    *out = h;
-    return VT_OK;
+    for (k = 0; k < n; k++)
+        h->f[k] = z[k];
+    return finish_create(h, out);
 fail:
     vt_hierarchy_destroy(h);
     return r;
@@ -703,16 +716,8 @@ int vt_hierarchy_create_points(size_t n, const int32_t *xy, const double *z,
             }
         vt__free(&h->al, t);
     }
-    for (k = 0; k < n; k++) {
-        h->valid[k] = isfinite(z[k]) ? 1 : 0;
-        h->f[k] = h->valid[k] ? z[k] : NAN;
-        h->nvalid += h->valid[k];
-    }
-    h->nodata = n - h->nvalid;
-    if ((r = init_common(h)) != VT_OK)
-        goto fail;
-    *out = h;
-    return VT_OK;
+    memcpy(h->f, z, n * sizeof *z);
+    return finish_create(h, out);
 fail:
     vt_hierarchy_destroy(h);
     return r;

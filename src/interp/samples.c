@@ -198,10 +198,9 @@ int vt_samples_create(const vt_delaunay *dt, size_t n, const double *xy,
     if (!xy && n)
         return VT_E_INVALID;
     for (i = 0; i < n; i++) {
-        if (!isfinite(xy[2 * i]) || !isfinite(xy[2 * i + 1]))
-            return VT_E_NONFINITE;
-        if (fabs(xy[2 * i]) > 0x1p40 || fabs(xy[2 * i + 1]) > 0x1p40)
-            return VT_E_RANGE;
+        double x = xy[2 * i], y = xy[2 * i + 1];
+        if ((r = vt__query_check(&x, &y)) != VT_OK)
+            return r;
     }
     if ((r = alloc_common(dt, n, alloc, &S)) != VT_OK)
         return r;

@@ -312,17 +312,6 @@ static int32_t start_for(vt_sibson *s, double x, double y)
     return v == VT_NO_SITE ? s->last : vt__start_tri(dt, v);
 }
 
-static int check_query(double *x, double *y)
-{
-    if (!isfinite(*x) || !isfinite(*y))
-        return VT_E_NONFINITE;
-    if (fabs(*x) > 0x1p40 || fabs(*y) > 0x1p40)
-        return VT_E_RANGE;
-    *x = vt__query_coord(*x);
-    *y = vt__query_coord(*y);
-    return VT_OK;
-}
-
 /* Fill s->nid/nw/nn for (x, y). */
 static int coords(vt_sibson *s, double x, double y)
 {
@@ -331,7 +320,7 @@ static int coords(vt_sibson *s, double x, double y)
     int32_t t;
     int r, j;
 
-    if ((r = check_query(&x, &y)) != VT_OK)
+    if ((r = vt__query_check(&x, &y)) != VT_OK)
         return r;
     if (!dt->is2d)
         return VT_E_DEGENERATE;
