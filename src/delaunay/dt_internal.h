@@ -37,7 +37,9 @@
 #define VT__INF UINT32_MAX
 
 struct vt__tri {
-    uint32_t v[4]; /* CCW vertex ids (VT__INF for the infinite vertex); v[3] unused */
+    uint32_t v[4]; /* CCW vertex ids (VT__INF for the infinite vertex); v[3] is the slot's
+                      version: it changes whenever the slot is rewritten, so caches of
+                      per-triangle data (the circumcircles of src/interp) can validate */
     int32_t n[4];  /* twin half-edge of half-edge 4t+i; n[3] unused */
 };
 
@@ -88,6 +90,7 @@ struct vt_delaunay {
      * 1 on a hull edge (the hull keeps its shape), 2 outside (the hull grew).  The
      * sample sets of src/interp use it to decide what to rescan. */
     int last_kind;
+    uint32_t version; /* counter behind the slots' versions */
 
     char errmsg[160];
 };

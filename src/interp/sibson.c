@@ -34,9 +34,18 @@ struct bedge {
     double cx, cy; /* circumcentre of (q, org, dst), relative to q */
 };
 
+/* A cached circumcircle: absolute centre and squared radius of the triangle in slot
+ * `slot` at version `ver` (see dt_internal.h), plus its filter error scale. */
+struct circ {
+    uint32_t slot, ver;
+    double cx, cy, r2, err;
+};
+#define CIRC_BITS 12
+
 struct vt_sibson {
     struct vt_allocator al;
     const vt_delaunay *dt;
+    struct circ *cache; /* [1 << CIRC_BITS], direct mapped by slot */
     int32_t last;        /* triangle of the previous query */
     double lastx, lasty; /* the previous query */
     /* Jump-and-walk accelerator (Muecke, Saias, Zhu 1996) for incoherent query
@@ -75,6 +84,12 @@ int vt_sibson_create(const vt_delaunay *dt, const struct vt_allocator *alloc, vt
     s->al = al;
     s->dt = dt;
     s->last = -1;
+    s->cache = vt__alloc(&al, ((size_t)1 << CIRC_BITS) * sizeof *s->cache);
+    if (!s->cache) {
+        vt__free(&al, s);
+        return VT_E_NOMEM;
+    }
+    memset(s->cache, 0, ((size_t)1 << CIRC_BITS) * sizeof *s->cache);
     *out = s;
     return VT_OK;
 }
@@ -92,6 +107,7 @@ void vt_sibson_destroy(vt_sibson *s)
     vt__free(&al, s->nw);
     vt__free(&al, s->cmap);
     vt__free(&al, s->jump);
+    vt__free(&al, s->cache);
     vt__free(&al, s);
 }
 
@@ -122,30 +138,91 @@ static void circumcentre(double ax, double ay, double bx, double by, double cx, 
     *oy = ay + (bxa * c2 - cxa * b2) * inv;
 }
 
-/* Circumcentre of lattice triangle t relative to q, from its vertices rotated to
- * start at the smallest site (canonical). */
-static void tri_centre(const vt_delaunay *dt, int32_t t, double qx, double qy, double *ox,
-                       double *oy)
+/*
+ * The circumcircle of triangle t, cached per slot version.  Canonical: computed from
+ * the vertices rotated to start at the smallest site a, as a + (nx, ny) / d with the
+ * exact 128-bit numerators rounded once, so its bits depend on the triangle only -
+ * never on which query asked first (the evaluation stays a function of site set and
+ * query).  `err` bounds the rounding of centre and radius for the filter below.
+ */
+static const struct circ *circle_of(vt_sibson *s, int32_t t)
 {
+    const vt_delaunay *dt = s->dt;
     const uint32_t *v = dt->tri[t].v;
-    struct vt__pt p[3];
+    struct circ *c = &s->cache[(uint32_t)t & ((1u << CIRC_BITS) - 1)];
+    struct vt__pt p[3], a, b, d;
+    int64_t bx, by, ex, ey;
+    __int128 b2, e2, nx, ny, den;
+    double ox, oy;
     int k, m = 0;
+    if (c->slot == (uint32_t)t && c->ver == v[3])
+        return c;
     for (k = 0; k < 3; k++)
         p[k] = dt->pts[v[k]];
     for (k = 1; k < 3; k++)
         if (vt__pt_less(p[k], p[m]))
             m = k;
-    circumcentre(p[m].x - qx, p[m].y - qy, p[(m + 1) % 3].x - qx, p[(m + 1) % 3].y - qy,
-                 p[(m + 2) % 3].x - qx, p[(m + 2) % 3].y - qy, ox, oy);
+    a = p[m], b = p[(m + 1) % 3], d = p[(m + 2) % 3];
+    bx = (int64_t)b.x - a.x, by = (int64_t)b.y - a.y;
+    ex = (int64_t)d.x - a.x, ey = (int64_t)d.y - a.y;
+    b2 = (__int128)bx * bx + (__int128)by * by;
+    e2 = (__int128)ex * ex + (__int128)ey * ey;
+    nx = (__int128)ey * b2 - (__int128)by * e2;
+    ny = (__int128)bx * e2 - (__int128)ex * b2;
+    den = 2 * ((__int128)bx * ey - (__int128)by * ex);
+    ox = (double)nx / (double)den;
+    oy = (double)ny / (double)den;
+    c->slot = (uint32_t)t, c->ver = v[3];
+    c->cx = a.x + ox, c->cy = a.y + oy;
+    c->r2 = ox * ox + oy * oy;
+    /* centre error <= 3 eps |o| + eps |c| (numerators, division, the shift by a) */
+    c->err = 16 * VT__EPS * (fabs(c->cx) + fabs(c->cy) + c->r2 + 1.0);
+    return c;
 }
 
+/* Circumcentre of cavity triangle t relative to q. */
+static void tri_centre(vt_sibson *s, int32_t t, double qx, double qy, double *ox, double *oy)
+{
+    const struct circ *c = circle_of(s, t);
+    *ox = c->cx - qx;
+    *oy = c->cy - qy;
+}
+
+struct qctx {
+    vt_sibson *s;
+    double qx, qy;
+    int lattice;       /* q is a lattice point: exact integer predicates */
+    struct vt__pt qi;
+};
+
+/*
+ * Is q strictly inside triangle t's circumcircle?  Filter: compare |q - c|^2 with r^2
+ * using the cached circle; the margin covers the rounding of the centre (err, which
+ * includes the absolute coordinate's ulp) and of both squares, with a factor 4 to
+ * spare.  Undecided cases - q on or within rounding of the circle, common on grids -
+ * go to the exact predicate: 128-bit integers for lattice queries, expansions
+ * otherwise.
+ */
 static int conflict_q(const vt_delaunay *dt, int32_t t, const void *q)
 {
+    const struct qctx *x = q;
     const uint32_t *v = dt->tri[t].v;
-    double qx = ((const double *)q)[0], qy = ((const double *)q)[1];
+    const struct circ *c;
+    double dx, dy, d2, diff, bound;
     if (v[0] == VT__INF || v[1] == VT__INF || v[2] == VT__INF)
         return 0; /* q is strictly inside the hull here */
-    return vt__incircle_q(dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]], qx, qy) > 0;
+    c = circle_of(x->s, t);
+    dx = x->qx - c->cx, dy = x->qy - c->cy;
+    d2 = dx * dx + dy * dy;
+    diff = c->r2 - d2;
+    bound = (d2 + c->r2) * (16 * VT__EPS + c->err) + 4 * c->err;
+    if (diff > bound)
+        return 1;
+    if (-diff > bound)
+        return 0;
+    if (x->lattice)
+        return vt__incircle_i(dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]], x->qi) > 0;
+    return vt__incircle_q(dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]], x->qx, x->qy) > 0;
 }
 
 static int cmp_u64(const void *a, const void *b)
@@ -182,11 +259,15 @@ static int coords_interior(vt_sibson *s, double qx, double qy, int32_t t)
 {
     const vt_delaunay *dt = s->dt;
     size_t ncav, nb, i, first;
-    double total = 0, q[2];
+    double total = 0;
+    struct qctx q;
     int r;
 
-    q[0] = qx, q[1] = qy;
-    if ((r = vt__cavity(dt, &s->al, t, conflict_q, q, &s->cv)) != VT_OK)
+    q.s = s, q.qx = qx, q.qy = qy;
+    q.lattice = qx == floor(qx) && qy == floor(qy) && qx >= 0 && qy >= 0 &&
+                qx <= VT_COORD_MAX && qy <= VT_COORD_MAX;
+    q.qi.x = q.lattice ? (int32_t)qx : 0, q.qi.y = q.lattice ? (int32_t)qy : 0;
+    if ((r = vt__cavity(dt, &s->al, t, conflict_q, &q, &s->cv)) != VT_OK)
         return r;
     ncav = s->cv.ntri, nb = s->cv.nb;
     if ((r = vt__grow(&s->al, (void **)&s->bnd, &s->cap_bnd, nb, sizeof *s->bnd)) != VT_OK ||
@@ -198,7 +279,7 @@ static int coords_interior(vt_sibson *s, double qx, double qy, int32_t t)
     }
 
     for (i = 0; i < ncav; i++)
-        tri_centre(dt, (int32_t)s->cv.tri[i], qx, qy, &s->cc[2 * i], &s->cc[2 * i + 1]);
+        tri_centre(s, (int32_t)s->cv.tri[i], qx, qy, &s->cc[2 * i], &s->cc[2 * i + 1]);
     if (ncav > 24) {
         size_t cc = s->cap_cmap;
         if ((r = vt__grow(&s->al, (void **)&s->cmap, &cc, ncav, sizeof *s->cmap)) != VT_OK)
