@@ -11,6 +11,7 @@ add_library(voroterra
   interp/samples.c
   encoder/hierarchy.c
   encoder/report.c
+  encoder/pool.c
   io/io.c
 )
 add_library(voroterra::voroterra ALIAS voroterra)
@@ -23,6 +24,8 @@ target_compile_definitions(voroterra PRIVATE VT_BUILDING_LIBRARY
 if(BUILD_SHARED_LIBS)
   target_compile_definitions(voroterra PUBLIC VT_SHARED)
 endif()
+find_package(Threads REQUIRED)
+target_link_libraries(voroterra PUBLIC Threads::Threads)
 find_library(VT_LIBM m)
 if(VT_LIBM)
   target_link_libraries(voroterra PUBLIC ${VT_LIBM})

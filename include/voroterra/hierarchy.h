@@ -53,6 +53,8 @@ struct vt_hierarchy_params {
     const size_t *levels; /* borrowed: ascending tile counts of the recorded levels, or
                              NULL for 100, 200, 300, 400, 500, 1000, 2000, 4000, ... */
     size_t nlevels;
+    unsigned threads; /* Sibson re-evaluation threads, in [0, 16]: 0 = one per online
+                            CPU (default), 1 = none.  Results are identical for any value. */
 };
 
 VT_API void vt_hierarchy_params_default(struct vt_hierarchy_params *p);

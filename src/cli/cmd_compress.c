@@ -48,6 +48,8 @@ static void compress_usage(FILE *f)
             "                     largest total squared error (lowest E2 per tile count)\n"
             "  --report -|FILE.md|FILE.csv|FILE.json  where the table goes (default: stdout, md)\n"
             "  --sites FILE.xyz   write the final level's sites as 'x y z' in input coordinates\n"
+            "  --threads N        threads for the Sibson re-evaluations, 1..16 (default: one\n"
+            "                     per CPU); the output does not depend on it\n"
             "  --quiet            no summary line on stderr\n");
 }
 
@@ -237,6 +239,12 @@ int vt_cmd_compress(int argc, char **argv)
             if (!v)
                 return vt_cli_fail(VT_EXIT_USAGE, cmd, "--sites needs a file name");
             sites = v;
+            a++;
+        } else if (!strcmp(o, "--threads")) {
+            unsigned long long n;
+            if (vt_cli_parse_size(v, 1, 16, &n))
+                return vt_cli_fail(VT_EXIT_USAGE, cmd, "--threads needs a count in [1, 16]");
+            prm.threads = (unsigned)n;
             a++;
         } else if (!strcmp(o, "--quiet")) {
             quiet = 1;

@@ -26,6 +26,9 @@
 #include <string.h>
 
 #include "common/alloc.h"
+#include "encoder/pool.h"
+
+#include <unistd.h>
 
 #define NONE UINT32_MAX
 
@@ -63,7 +66,9 @@ struct vt_hierarchy {
 
     vt_delaunay *dt;
     vt_samples *S;
-    vt_sibson *sb;
+    struct vt__pool *pool; /* Sibson evaluation, possibly on several threads */
+    double *qxy, *qval;    /* scratch: positions and new values of a change set */
+    size_t cap_q;
 
     double *vals;          /* per site value */
     uint32_t *site_sample; /* per site sample */
@@ -106,7 +111,9 @@ void vt_hierarchy_destroy(vt_hierarchy *h)
     if (!h)
         return;
     al = h->al;
-    vt_sibson_destroy(h->sb);
+    vt__pool_destroy(h->pool);
+    vt__free(&al, h->qxy);
+    vt__free(&al, h->qval);
     vt_samples_destroy(h->S);
     vt_delaunay_destroy(h->dt);
     vt__free(&al, h->want);
@@ -473,6 +480,19 @@ static int hull_sites(vt_hierarchy *h, int32_t **out, size_t *nout)
     return VT_OK;
 }
 
+static int grow_queries(vt_hierarchy *h, size_t n)
+{
+    size_t c1 = h->cap_q, c2 = 2 * h->cap_q;
+    int r;
+    if (n <= h->cap_q)
+        return VT_OK;
+    if ((r = vt__grow(&h->al, (void **)&h->qval, &c1, n, sizeof *h->qval)) != VT_OK ||
+        (r = vt__grow(&h->al, (void **)&h->qxy, &c2, 2 * n, sizeof *h->qxy)) != VT_OK)
+        return r;
+    h->cap_q = c1 < c2 / 2 ? c1 : c2 / 2;
+    return VT_OK;
+}
+
 static int init_common(vt_hierarchy *h)
 {
     int32_t *hull = NULL;
@@ -532,22 +552,36 @@ static int init_common(vt_hierarchy *h)
     }
     if (r != VT_OK)
         goto out;
-    if ((r = vt_sibson_create(h->dt, &h->al, &h->sb)) != VT_OK)
+    {
+        unsigned nt = h->prm.threads;
+        if (nt == 0) {
+            long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+            nt = ncpu > 0 ? (unsigned)(ncpu < 16 ? ncpu : 16) : 1;
+        }
+        if ((r = vt__pool_create(h->dt, nt, &h->al, &h->pool)) != VT_OK)
+            goto out;
+    }
+    if ((r = grow_queries(h, h->nvalid)) != VT_OK)
         goto out;
 
     /* initial approximation, tiles, maxima, heaps */
-    h->total = 0;
-    for (k = 0; k < h->n; k++) {
+    for (i = 0, k = 0; k < h->n; k++) {
         int32_t x, y;
-        double a;
-        uint32_t o;
         h->e[k] = 0;
         if (!h->valid[k])
             continue;
         position(h, k, &x, &y);
-        if ((r = vt_sibson_value(h->sb, h->vals, 1, x, y, &a)) != VT_OK)
-            goto out;
-        h->e[k] = h->f[k] - a;
+        h->qxy[2 * i] = x, h->qxy[2 * i + 1] = y;
+        i++;
+    }
+    if ((r = vt__pool_eval(h->pool, h->vals, i, h->qxy, h->qval)) != VT_OK)
+        goto out;
+    h->total = 0;
+    for (i = 0, k = 0; k < h->n; k++) {
+        uint32_t o;
+        if (!h->valid[k])
+            continue;
+        h->e[k] = h->f[k] - h->qval[i++];
         o = vt_samples_owner(h->S, k);
         list_link(h, o, (uint32_t)k);
         h->tiles[o].count++;
@@ -592,7 +626,7 @@ static int new_handle(const struct vt_hierarchy_params *params, const struct vt_
          params->select != VT_SELECT_L2SUM) ||
         !(params->max_rms_pct >= 0 && params->max_rms_pct <= 100) ||
         !(params->max_err_pct >= 0 && params->max_err_pct <= 100) ||
-        (params->nlevels && !params->levels))
+        (params->nlevels && !params->levels) || params->threads > 16)
         return VT_E_INVALID;
     for (i = 1; i < params->nlevels; i++)
         if (params->levels[i] <= params->levels[i - 1])
@@ -788,16 +822,20 @@ int vt_hierarchy_step(vt_hierarchy *h)
         h->tiles[s].sum += c;
         h->tiles[s].count++;
     }
-    /* then the new values */
+    /* then the new values, evaluated (possibly in parallel) before any is stored */
+    if ((r = grow_queries(h, nch)) != VT_OK)
+        return r;
+    for (j = 0; j < nch; j++) {
+        int32_t qx, qy;
+        position(h, ch[j], &qx, &qy);
+        h->qxy[2 * j] = qx, h->qxy[2 * j + 1] = qy;
+    }
+    if ((r = vt__pool_eval(h->pool, h->vals, nch, h->qxy, h->qval)) != VT_OK)
+        return r;
     for (j = 0; j < nch; j++) {
         uint32_t k = ch[j], o = vt_samples_owner(h->S, k);
-        double a, en;
+        double en = h->f[k] - h->qval[j];
         int64_t d;
-        int32_t qx, qy;
-        position(h, k, &qx, &qy);
-        if ((r = vt_sibson_value(h->sb, h->vals, 1, qx, qy, &a)) != VT_OK)
-            return r;
-        en = h->f[k] - a;
         d = qsq(h, en) - qsq(h, h->e[k]);
         h->tiles[o].sum += d;
         h->total += d;

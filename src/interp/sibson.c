@@ -45,7 +45,7 @@ struct circ {
 struct vt_sibson {
     struct vt_allocator al;
     const vt_delaunay *dt;
-    struct circ *cache; /* [1 << CIRC_BITS], direct mapped by slot */
+    struct circ *cache;  /* [1 << CIRC_BITS], direct mapped by slot */
     int32_t last;        /* triangle of the previous query */
     double lastx, lasty; /* the previous query */
     /* Jump-and-walk accelerator (Muecke, Saias, Zhu 1996) for incoherent query
@@ -191,7 +191,7 @@ static void tri_centre(vt_sibson *s, int32_t t, double qx, double qy, double *ox
 struct qctx {
     vt_sibson *s;
     double qx, qy;
-    int lattice;       /* q is a lattice point: exact integer predicates */
+    int lattice; /* q is a lattice point: exact integer predicates */
     struct vt__pt qi;
 };
 
@@ -264,8 +264,8 @@ static int coords_interior(vt_sibson *s, double qx, double qy, int32_t t)
     int r;
 
     q.s = s, q.qx = qx, q.qy = qy;
-    q.lattice = qx == floor(qx) && qy == floor(qy) && qx >= 0 && qy >= 0 &&
-                qx <= VT_COORD_MAX && qy <= VT_COORD_MAX;
+    q.lattice = qx == floor(qx) && qy == floor(qy) && qx >= 0 && qy >= 0 && qx <= VT_COORD_MAX &&
+                qy <= VT_COORD_MAX;
     q.qi.x = q.lattice ? (int32_t)qx : 0, q.qi.y = q.lattice ? (int32_t)qy : 0;
     if ((r = vt__cavity(dt, &s->al, t, conflict_q, &q, &s->cv)) != VT_OK)
         return r;

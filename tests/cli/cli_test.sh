@@ -79,6 +79,9 @@ awk '$1 != int($1) || $2 > 0 || $1 < 0 || $1 > 59 || $2 < -49 { bad = 1 } END { 
 "$bin" compress "$tmp/cal.f32" --tiles 150 --quiet --sites "$tmp/a.xyz" >/dev/null
 "$bin" compress "$tmp/cal.f32" --tiles 150 --quiet --sites "$tmp/b.xyz" >/dev/null
 cmp -s "$tmp/a.xyz" "$tmp/b.xyz" || { echo "FAIL: identical runs differ"; fails=$((fails + 1)); }
+"$bin" compress "$tmp/cal.f32" --tiles 150 --quiet --threads 1 --sites "$tmp/c.xyz" >/dev/null
+cmp -s "$tmp/a.xyz" "$tmp/c.xyz" || { echo "FAIL: --threads 1 differs"; fails=$((fails + 1)); }
+expect 1 '--threads needs a count in \[1, 16\]' -- compress "$tmp/cal.f32" --threads 0
 # duplicates in scattered input are merged, and said so
 { cat "$tmp/pts.xyz"; head -5 "$tmp/pts.xyz"; } >"$tmp/dup.xyz"
 expect 0 'merged 5 points that share a lattice position' -- compress "$tmp/dup.xyz" --tiles 50

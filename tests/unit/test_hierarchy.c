@@ -222,7 +222,9 @@ static void determinism_and_report(void)
     vt_hierarchy_params_default(&prm);
     prm.max_tiles = 300;
     prm.levels = levels, prm.nlevels = 3;
+    prm.threads = 1;
     vt_hierarchy_create_grid(z, w, hh, &prm, NULL, &a);
+    prm.threads = 4; /* a different split of the evaluations must change nothing */
     vt_hierarchy_create_grid(z, w, hh, &prm, NULL, &b);
     CHECK(vt_hierarchy_run(a, NULL, NULL) == VT_OK, "run a");
     CHECK(vt_hierarchy_run(b, NULL, NULL) == VT_OK, "run b");
@@ -233,7 +235,14 @@ static void determinism_and_report(void)
     sa = malloc(na * sizeof *sa), sb = malloc(nb * sizeof *sb);
     vt_hierarchy_sites(a, sa, na, &na);
     vt_hierarchy_sites(b, sb, nb, &nb);
-    CHECK(na == nb && memcmp(sa, sb, na * sizeof *sa) == 0, "insertion sequences differ");
+    CHECK(na == nb && memcmp(sa, sb, na * sizeof *sa) == 0,
+          "insertion sequences differ between 1 and 4 threads");
+    {
+        struct vt_hierarchy_info ia, ib;
+        vt_hierarchy_info(a, &ia);
+        vt_hierarchy_info(b, &ib);
+        CHECK(ia.rms == ib.rms && ia.linf == ib.linf, "errors differ between thread counts");
+    }
     CHECK(vt_hierarchy_level_count(a) == 4, "levels 50, 100, 200 and the final 300: %zu",
           vt_hierarchy_level_count(a));
     {
@@ -272,6 +281,9 @@ static void bad_input(void)
     vt_hierarchy_params_default(&prm);
     prm.select = 7;
     CHECK(vt_hierarchy_create_grid(z, 3, 2, &prm, NULL, &h) == VT_E_INVALID, "bad rule");
+    vt_hierarchy_params_default(&prm);
+    prm.threads = 17;
+    CHECK(vt_hierarchy_create_grid(z, 3, 2, &prm, NULL, &h) == VT_E_INVALID, "bad thread count");
     vt_hierarchy_params_default(&prm);
     prm.max_rms_pct = -1;
     CHECK(vt_hierarchy_create_grid(z, 3, 2, &prm, NULL, &h) == VT_E_INVALID, "bad bound");

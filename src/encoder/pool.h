@@ -1,0 +1,24 @@
+/* pool.h - evaluate Sibson values of many queries on several threads (internal). */
+#ifndef VT_ENCODER_POOL_H
+#define VT_ENCODER_POOL_H
+
+#include <stddef.h>
+
+#include "voroterra/delaunay.h"
+#include "voroterra/status.h"
+
+struct vt__pool;
+
+/* A pool of nthreads - 1 helper threads (nthreads >= 1; 1 = no threads), each with
+ * its own Sibson evaluator on dt.  dt must not change during vt__pool_eval. */
+int vt__pool_create(const vt_delaunay *dt, unsigned nthreads, const struct vt_allocator *al,
+                    struct vt__pool **out);
+void vt__pool_destroy(struct vt__pool *p);
+
+/* out[i] = Sibson value at (xy[2i], xy[2i+1]) over values[site], i < n.  The caller's
+ * thread takes the first chunk, the helpers the others; every value is canonical, so
+ * the result does not depend on the split.  Returns the first failing status. */
+int vt__pool_eval(struct vt__pool *p, const double *values, size_t n, const double *xy,
+                  double *out);
+
+#endif
