@@ -493,6 +493,54 @@ static int grow_queries(vt_hierarchy *h, size_t n)
     return VT_OK;
 }
 
+/* A sample's first value: link it into its tile. */
+static void first_value(vt_hierarchy *h, uint32_t k, double a)
+{
+    uint32_t o = vt_samples_owner(h->S, k);
+    h->e[k] = h->f[k] - a;
+    list_link(h, o, k);
+    h->tiles[o].count++;
+    h->tiles[o].sum += qsq(h, h->e[k]);
+    h->total += qsq(h, h->e[k]);
+}
+
+/* A changed sample's new value: update its tile's and the global sum. */
+static void new_value(vt_hierarchy *h, uint32_t k, double a)
+{
+    uint32_t o = vt_samples_owner(h->S, k);
+    double en = h->f[k] - a;
+    int64_t d = qsq(h, en) - qsq(h, h->e[k]);
+    h->tiles[o].sum += d;
+    h->total += d;
+    h->e[k] = en;
+}
+
+#define EVAL_CHUNK 16384 /* bounds the scratch to 24 bytes x this, not x samples */
+
+/* Evaluate the Sibson interpolant at samples ks[0..n) - on the pool's threads, in
+ * chunks - and hand each value to fn in order. */
+static int eval_samples(vt_hierarchy *h, const uint32_t *ks, size_t n,
+                        void (*fn)(vt_hierarchy *, uint32_t, double))
+{
+    size_t at, j;
+    int r;
+    if ((r = grow_queries(h, n < EVAL_CHUNK ? n : EVAL_CHUNK)) != VT_OK)
+        return r;
+    for (at = 0; at < n; at += EVAL_CHUNK) {
+        size_t m = n - at < EVAL_CHUNK ? n - at : EVAL_CHUNK;
+        for (j = 0; j < m; j++) {
+            int32_t x, y;
+            position(h, ks[at + j], &x, &y);
+            h->qxy[2 * j] = x, h->qxy[2 * j + 1] = y;
+        }
+        if ((r = vt__pool_eval(h->pool, h->vals, m, h->qxy, h->qval)) != VT_OK)
+            return r;
+        for (j = 0; j < m; j++)
+            fn(h, ks[at + j], h->qval[j]);
+    }
+    return VT_OK;
+}
+
 static int init_common(vt_hierarchy *h)
 {
     int32_t *hull = NULL;
@@ -561,32 +609,24 @@ static int init_common(vt_hierarchy *h)
         if ((r = vt__pool_create(h->dt, nt, &h->al, &h->pool)) != VT_OK)
             goto out;
     }
-    if ((r = grow_queries(h, h->nvalid)) != VT_OK)
-        goto out;
 
     /* initial approximation, tiles, maxima, heaps */
-    for (i = 0, k = 0; k < h->n; k++) {
-        int32_t x, y;
-        h->e[k] = 0;
-        if (!h->valid[k])
-            continue;
-        position(h, k, &x, &y);
-        h->qxy[2 * i] = x, h->qxy[2 * i + 1] = y;
-        i++;
-    }
-    if ((r = vt__pool_eval(h->pool, h->vals, i, h->qxy, h->qval)) != VT_OK)
-        goto out;
     h->total = 0;
-    for (i = 0, k = 0; k < h->n; k++) {
-        uint32_t o;
-        if (!h->valid[k])
-            continue;
-        h->e[k] = h->f[k] - h->qval[i++];
-        o = vt_samples_owner(h->S, k);
-        list_link(h, o, (uint32_t)k);
-        h->tiles[o].count++;
-        h->tiles[o].sum += qsq(h, h->e[k]);
-        h->total += qsq(h, h->e[k]);
+    {
+        uint32_t *ks = vt__alloc(&h->al, (h->nvalid + 1) * sizeof *ks);
+        if (!ks) {
+            r = VT_E_NOMEM;
+            goto out;
+        }
+        for (i = 0, k = 0; k < h->n; k++) {
+            h->e[k] = 0;
+            if (h->valid[k])
+                ks[i++] = (uint32_t)k;
+        }
+        r = eval_samples(h, ks, i, first_value);
+        vt__free(&h->al, ks);
+        if (r != VT_OK)
+            goto out;
     }
     for (i = 0; i < h->nsites; i++) {
         rescan_max(h, (uint32_t)i);
@@ -822,25 +862,9 @@ int vt_hierarchy_step(vt_hierarchy *h)
         h->tiles[s].sum += c;
         h->tiles[s].count++;
     }
-    /* then the new values, evaluated (possibly in parallel) before any is stored */
-    if ((r = grow_queries(h, nch)) != VT_OK)
+    /* then the new values */
+    if ((r = eval_samples(h, ch, nch, new_value)) != VT_OK)
         return r;
-    for (j = 0; j < nch; j++) {
-        int32_t qx, qy;
-        position(h, ch[j], &qx, &qy);
-        h->qxy[2 * j] = qx, h->qxy[2 * j + 1] = qy;
-    }
-    if ((r = vt__pool_eval(h->pool, h->vals, nch, h->qxy, h->qval)) != VT_OK)
-        return r;
-    for (j = 0; j < nch; j++) {
-        uint32_t k = ch[j], o = vt_samples_owner(h->S, k);
-        double en = h->f[k] - h->qval[j];
-        int64_t d;
-        d = qsq(h, en) - qsq(h, h->e[k]);
-        h->tiles[o].sum += d;
-        h->total += d;
-        h->e[k] = en;
-    }
     for (j = 0; j < h->naff; j++) {
         rescan_max(h, h->aff[j]);
         heap_fix(h, 0, h->aff[j]);
