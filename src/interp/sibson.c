@@ -34,11 +34,14 @@ struct bedge {
     double cx, cy; /* circumcentre of (q, org, dst), relative to q */
 };
 
-/* A cached circumcircle: absolute centre and squared radius of the triangle in slot
- * `slot` at version `ver` (see dt_internal.h), plus its filter error scale. */
+/* A cached circumcircle of the triangle in slot `slot` at version `ver` (see
+ * dt_internal.h): its smallest vertex a, the centre relative to a (o), the squared
+ * radius, and the filter's error scale.  Keeping the centre relative to a vertex
+ * keeps q-relative centres, (a - q) + o, as precise as the cell is small - an
+ * absolute centre would carry the rounding of the absolute coordinate. */
 struct circ {
     uint32_t slot, ver;
-    double cx, cy, r2, err;
+    double ax, ay, ox, oy, r2, err;
 };
 #define CIRC_BITS 12
 
@@ -173,10 +176,12 @@ static const struct circ *circle_of(vt_sibson *s, int32_t t)
     ox = (double)nx / (double)den;
     oy = (double)ny / (double)den;
     c->slot = (uint32_t)t, c->ver = v[3];
-    c->cx = a.x + ox, c->cy = a.y + oy;
+    c->ax = a.x, c->ay = a.y;
+    c->ox = ox, c->oy = oy;
     c->r2 = ox * ox + oy * oy;
-    /* centre error <= 3 eps |o| + eps |c| (numerators, division, the shift by a) */
-    c->err = 16 * VT__EPS * (fabs(c->cx) + fabs(c->cy) + c->r2 + 1.0);
+    /* centre error <= 3 eps |o| (numerators, division); the query side adds the
+     * rounding of (a - q) + o, covered in conflict_q's bound */
+    c->err = 16 * VT__EPS * (fabs(ox) + fabs(oy) + c->r2 + 1.0);
     return c;
 }
 
@@ -184,8 +189,8 @@ static const struct circ *circle_of(vt_sibson *s, int32_t t)
 static void tri_centre(vt_sibson *s, int32_t t, double qx, double qy, double *ox, double *oy)
 {
     const struct circ *c = circle_of(s, t);
-    *ox = c->cx - qx;
-    *oy = c->cy - qy;
+    *ox = (c->ax - qx) + c->ox;
+    *oy = (c->ay - qy) + c->oy;
 }
 
 struct qctx {
@@ -212,10 +217,12 @@ static int conflict_q(const vt_delaunay *dt, int32_t t, const void *q)
     if (v[0] == VT__INF || v[1] == VT__INF || v[2] == VT__INF)
         return 0; /* q is strictly inside the hull here */
     c = circle_of(x->s, t);
-    dx = x->qx - c->cx, dy = x->qy - c->cy;
+    dx = (c->ax - x->qx) + c->ox, dy = (c->ay - x->qy) + c->oy; /* centre - q */
     d2 = dx * dx + dy * dy;
     diff = c->r2 - d2;
-    bound = (d2 + c->r2) * (16 * VT__EPS + c->err) + 4 * c->err;
+    /* + the rounding of a - q (relative to |a - q|) and of the sum with o */
+    bound = (d2 + c->r2) * (16 * VT__EPS + c->err) + 4 * c->err +
+            16 * VT__EPS * (fabs(c->ax - x->qx) + fabs(c->ay - x->qy)) * (fabs(dx) + fabs(dy) + 1);
     if (diff > bound)
         return 1;
     if (-diff > bound)
