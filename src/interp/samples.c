@@ -492,7 +492,8 @@ int vt_samples_update(vt_samples *S, const vt_delaunay *dt, uint32_t site, const
     if ((r = visit_box(S, dt, site, none, box, at_site_fn)) != VT_OK)
         return r;
 
-    qsort(S->changed, S->nchanged, sizeof *S->changed, cmp_u32);
+    if (S->nchanged > 1) /* (qsort must not see the NULL of an empty list) */
+        qsort(S->changed, S->nchanged, sizeof *S->changed, cmp_u32);
     if (changed)
         *changed = S->changed;
     if (nchanged)
