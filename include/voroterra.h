@@ -7,5 +7,6 @@
 #include "voroterra/voronoi.h"
 #include "voroterra/sibson.h"
 #include "voroterra/hierarchy.h"
+#include "voroterra/io.h"
 
 #endif
