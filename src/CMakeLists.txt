@@ -12,6 +12,7 @@ add_library(voroterra
   encoder/hierarchy.c
   encoder/report.c
   encoder/pool.c
+  stream/rangecoder.c
   io/io.c
 )
 add_library(voroterra::voroterra ALIAS voroterra)
