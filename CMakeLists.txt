@@ -29,6 +29,11 @@ endif()
 # Never let the compiler fuse multiply-adds: the floating-point filters of the exact
 # predicates and the encoder/decoder closed loop depend on plain IEEE rounding.
 add_compile_options(-ffp-contract=off -fno-fast-math)
+if(VT_BUILD_FUZZ)
+  # Coverage for libFuzzer in everything it reaches, not only in the target files.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 if(VT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)

@@ -7,7 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 # Debian packages the build and the tests need.
-pkgs=(cmake make gcc g++ clang clang-format git ca-certificates)
+pkgs=(cmake make gcc g++ clang libclang-rt-14-dev clang-format git ca-certificates)
 missing=()
 for p in "${pkgs[@]}"; do
     dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")

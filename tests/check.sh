@@ -3,7 +3,8 @@
 #   1. gcc Release build with -Werror, full ctest;
 #   2. clang Release build with -Werror (compile check + ctest);
 #   3. gcc Debug build with ASan + UBSan, full ctest;
-#   4. formatting check (clang-format, .editorconfig basics).
+#   4. a short libFuzzer run of every fuzz target under ASan+UBSan (clang);
+#   5. formatting check (clang-format, .editorconfig basics).
 # Benchmarks are never run here (see docs/PERFORMANCE.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -27,6 +28,18 @@ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_C_COMPILER=gcc -DVT_SA
 cmake --build build-asan -j"$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir build-asan --output-on-failure -j"$jobs"
+
+echo "== fuzz (short)"
+cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
+    -DVT_BUILD_FUZZ=ON -DVT_BUILD_BENCH=OFF -DVT_BUILD_TESTS=ON
+cmake --build build-fuzz -j"$jobs" --target fuzz_mesh_build
+for t in fuzz_mesh_build; do
+    scratch="$(mktemp -d)"
+    ./build-fuzz/bin/$t -max_total_time="${VT_FUZZ_SECONDS:-30}" -max_len=4096 -timeout=30 \
+        "$scratch" "tests/fuzz/corpus/$t" >"$scratch.log" 2>&1 || { tail -40 "$scratch.log"; exit 1; }
+    grep -E "^Done|DONE" "$scratch.log" | tail -1
+    rm -rf "$scratch" "$scratch.log"
+done
 
 echo "== format"
 bash tests/format_check.sh
