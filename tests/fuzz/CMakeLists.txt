@@ -1,6 +1,6 @@
 # libFuzzer targets.  Each one also links with replay.c, so that ctest replays its seed
 # corpus in every build; with -DVT_BUILD_FUZZ=ON (clang) the real fuzzer is built too:
-#   build/bin/fuzz_mesh_build SCRATCH_DIR tests/fuzz/corpus/mesh_build
+#   build/bin/fuzz_mesh_build SCRATCH_DIR tests/fuzz/corpus/fuzz_mesh_build
 function(vt_fuzz_target name)
   add_executable(${name}_replay ${name}.c replay.c)
   target_link_libraries(${name}_replay PRIVATE voroterra)
