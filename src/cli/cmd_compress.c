@@ -300,7 +300,7 @@ int vt_cmd_compress(int argc, char **argv)
             }
         if (merged && !quiet)
             fprintf(stderr,
-                    "voroterra compress: %s: merged %zu points that share a lattice position "
+                    "voroterra compress: %s: merged %zu point(s) that share a lattice position "
                     "(step %g) with an earlier point; the earlier one is kept\n",
                     input, merged, lat.step);
         r = vt_hierarchy_create_points(k, xy, z, &prm, NULL, &h, &bad);
@@ -312,8 +312,16 @@ int vt_cmd_compress(int argc, char **argv)
         r = vt_hierarchy_create_grid(g.z, g.w, g.h, &prm, NULL, &h);
     }
     if (r != VT_OK) {
-        code = vt_cli_fail(VT_EXIT_DATA, cmd, "%s: %s%s%s", input, vt_strerror(r), h ? ": " : "",
-                           h ? vt_hierarchy_errmsg(h) : "");
+        /* the handle does not exist after a failed create: say what the input held */
+        if (r == VT_E_DUPLICATE || r == VT_E_RANGE)
+            code = vt_cli_fail(VT_EXIT_DATA, cmd, "%s: point %zu: %s", input, bad, vt_strerror(r));
+        else if (!scattered)
+            code = vt_cli_fail(
+                VT_EXIT_DATA, cmd, "%s: %s (%zu of %zu samples are valid, %zu no-data)", input,
+                vt_strerror(r), (size_t)g.w * g.h - g.nodata, (size_t)g.w * g.h, g.nodata);
+        else
+            code = vt_cli_fail(VT_EXIT_DATA, cmd, "%s: %s (%zu distinct points)", input,
+                               vt_strerror(r), pts.n - merged);
         goto out;
     }
     r = vt_hierarchy_run(h, (!quiet && isatty(2)) ? progress_cb : NULL, NULL);

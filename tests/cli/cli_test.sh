@@ -84,7 +84,7 @@ cmp -s "$tmp/a.xyz" "$tmp/c.xyz" || { echo "FAIL: --threads 1 differs"; fails=$(
 expect 1 '--threads needs a count in \[1, 16\]' -- compress "$tmp/cal.f32" --threads 0
 # duplicates in scattered input are merged, and said so
 { cat "$tmp/pts.xyz"; head -5 "$tmp/pts.xyz"; } >"$tmp/dup.xyz"
-expect 0 'merged 5 points that share a lattice position' -- compress "$tmp/dup.xyz" --tiles 50
+expect 0 'merged 5 point\(s\) that share a lattice position' -- compress "$tmp/dup.xyz" --tiles 50
 # errors
 expect 1 'voroterra compress: no input file' -- compress
 expect 1 "voroterra compress: unknown option '--bogus'" -- compress "$tmp/cal.f32" --bogus
@@ -100,7 +100,9 @@ expect 2 'bytes, but 61x50 float32 samples need' -- compress "$tmp/bare.f32" --s
 printf '1 2 3\n4 5\n' >"$tmp/bad.xyz"
 expect 2 "$tmp/bad.xyz:2: expected 3 numbers" -- compress "$tmp/bad.xyz"
 printf '0 0 1\n1 1 2\n2 2 3\n' >"$tmp/line.xyz"
-expect 2 'fewer than 3 non-collinear points' -- compress "$tmp/line.xyz"
+expect 2 'fewer than 3 non-collinear points \(3 distinct points\)' -- compress "$tmp/line.xyz"
+for i in $(seq 16); do printf '\000\000\300\177'; done >"$tmp/nan.f32" # 16 float32 NaN
+expect 2 'fewer than 3 non-collinear points \(0 of 16 samples are valid, 16 no-data\)' -- compress "$tmp/nan.f32" --size 4x4
 # no partial output when a write fails
 expect 2 'cannot create' -- compress "$tmp/cal.f32" --tiles 50 --report "$tmp/nodir/r.md"
 [ ! -e "$tmp/nodir/r.md" ] || { echo "FAIL: partial report"; fails=$((fails + 1)); }
