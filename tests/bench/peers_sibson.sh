@@ -20,9 +20,8 @@
 #                  CGAL::natural_neighbor_coordinates_2 plus the weighted sum sum(w_i z_i)/sum(w_i);
 #                  its build time (build_median_s) is reported in the JSON line but not compared.
 #
-# Inputs: the sites and queries are written by a small C helper (compiled to the scratch folder at run
-# time) that copies vt_bench.c's sibson_child() expression by expression, so the files hold exactly
-# vt-bench's inputs as float64 (the kit's raw little-endian .xyz / .xy records):
+# Inputs: `vt-bench sibson --dump DIR` writes its own case inputs (the same function that builds them
+# for the timed runs) as float64 files in the kit's raw little-endian .xyz / .xy records:
 #   random        100000 sites x = splitmix % 2^24, y = splitmix % 2^24 (SplitMix64, state 7, x drawn
 #                 first), then the 4 corners (0,0) (2^24-1,0) (2^24-1,2^24-1) (0,2^24-1);
 #                 10^6 queries ((0.5+c)*(2^24-1)/1000, (0.5+r)*(2^24-1)/1000), c fastest (raster order).
@@ -55,10 +54,9 @@
 #   VT_PEERS_ENV   the kit's env file (default /tmp/vt-peers/env.sh)
 #   VT_BENCH_BIN   the vt-bench binary (default <repo>/build/bin/vt-bench; copied to scratch before use,
 #                  so a rebuild during the run does not change what is measured)
-#   CC             C compiler for the input helper (default gcc)
 # Runtime with R=3: about 50 s on the 2-core VM, most of it CGAL walk on random-order (~10 s per
 # repetition: incoherent queries make every walk long).
-# Needs: bash, gcc, /usr/bin/python3 (standard library only, for the table). Scratch files go to a
+# Needs: bash, /usr/bin/python3 (standard library only, for the table). Scratch files go to a
 # mktemp folder under /tmp (about 60 MB), removed at exit.
 set -uo pipefail
 
@@ -70,7 +68,6 @@ case "$R" in '' | *[!0-9]*) echo "peers_sibson.sh: R must be an integer >= 3 (go
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd -P)
 VT_BIN=${VT_BENCH_BIN:-$ROOT/build/bin/vt-bench}
 ENV_SH=${VT_PEERS_ENV:-/tmp/vt-peers/env.sh}
-CC=${CC:-gcc}
 PY=/usr/bin/python3
 
 if [ ! -f "$ENV_SH" ]; then
@@ -85,7 +82,6 @@ fi
 # shellcheck disable=SC1090
 . "$ENV_SH"
 command -v cgal_dt2 >/dev/null 2>&1 || { echo "peers_sibson.sh: cgal_dt2 not found after sourcing $ENV_SH; run bash /work/shared/bench/build.sh" >&2; exit 1; }
-command -v "$CC" >/dev/null 2>&1 || { echo "peers_sibson.sh: C compiler '$CC' not found (set CC)" >&2; exit 1; }
 [ -x "$PY" ] || { echo "peers_sibson.sh: $PY not found (needed for the summary table)" >&2; exit 1; }
 if [ ! -x "$VT_BIN" ]; then
   echo "peers_sibson.sh: $VT_BIN missing; build it: cmake -S $ROOT -B $ROOT/build && cmake --build $ROOT/build -j2 --target vt_bench" >&2
@@ -127,104 +123,9 @@ run() {
   fi
 }
 
-# ---------------------------------------------------------------- inputs (vt_bench.c sibson_child, as float64)
-cat > "$S/gen.c" <<'EOF'
-/* Writes vt-bench's three Sibson inputs as raw little-endian float64 files; the arithmetic is copied
- * from tests/bench/vt_bench.c (splitmix, sibson_child) so the values are bit-identical. */
-#include <stdint.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
-
-static uint64_t splitmix(uint64_t *s)
-{
-    uint64_t z = (*s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-}
-static const int32_t ext = 1 << 24;
-static double zval(int32_t x, int32_t y) /* vt-bench's site value */
-{
-    return 100.0 * (double)x / ext + 0.001 * (double)(x % 97) * (double)(y % 89);
-}
-static int wr(const char *fn, const double *v, size_t n)
-{
-    FILE *f = fopen(fn, "wb");
-    int ok = f && fwrite(v, sizeof *v, n, f) == n;
-    if (f && fclose(f) != 0)
-        ok = 0;
-    if (!ok)
-        fprintf(stderr, "gen: cannot write %s\n", fn);
-    return ok;
-}
-static int sites(const char *fn, const int32_t *xy, size_t ns)
-{
-    double *d = malloc(3 * ns * sizeof *d);
-    size_t i;
-    int ok;
-    if (!d)
-        return 0;
-    for (i = 0; i < ns; i++)
-        d[3 * i] = xy[2 * i], d[3 * i + 1] = xy[2 * i + 1], d[3 * i + 2] = zval(xy[2 * i], xy[2 * i + 1]);
-    ok = wr(fn, d, 3 * ns);
-    free(d);
-    return ok;
-}
-int main(int argc, char **argv) /* DIR */
-{
-    const size_t nq = 1000000, ngs = 317 * 317, nrs = 100000 + 4;
-    int32_t *xy = malloc(2 * nrs * sizeof *xy), *gxy = malloc(2 * ngs * sizeof *gxy);
-    double *q = malloc(2 * nq * sizeof *q);
-    uint64_t seed = 7;
-    char fn[4096];
-    size_t i;
-    uint16_t one = 1;
-    unsigned char b;
-    memcpy(&b, &one, 1);
-    if (argc != 2 || b != 1 || !xy || !gxy || !q) {
-        fprintf(stderr, "gen: usage: gen DIR (little-endian host)\n");
-        return 2;
-    }
-#define P(name) (snprintf(fn, sizeof fn, "%s/%s", argv[1], name), fn)
-    /* grid */
-    for (i = 0; i < ngs; i++)
-        gxy[2 * i] = (int32_t)(i % 317), gxy[2 * i + 1] = (int32_t)(i / 317);
-    for (i = 0; i < nq; i++)
-        q[2 * i] = 20 + 0.25 * (double)(i % 1000), q[2 * i + 1] = 20 + 0.25 * (double)(i / 1000);
-    if (!sites(P("grid.xyz"), gxy, ngs) || !wr(P("grid_q.xy"), q, 2 * nq))
-        return 1;
-    /* random */
-    for (i = 0; i < nrs - 4; i++) {
-        xy[2 * i] = (int32_t)(splitmix(&seed) % ext);
-        xy[2 * i + 1] = (int32_t)(splitmix(&seed) % ext);
-    }
-    xy[2 * i] = 0, xy[2 * i + 1] = 0, i++;
-    xy[2 * i] = ext - 1, xy[2 * i + 1] = 0, i++;
-    xy[2 * i] = ext - 1, xy[2 * i + 1] = ext - 1, i++;
-    xy[2 * i] = 0, xy[2 * i + 1] = ext - 1;
-    for (i = 0; i < nq; i++) {
-        q[2 * i] = (0.5 + (double)(i % 1000)) * (ext - 1) / 1000.0;
-        q[2 * i + 1] = (0.5 + (double)(i / 1000)) * (ext - 1) / 1000.0;
-    }
-    if (!sites(P("random.xyz"), xy, nrs) || !wr(P("random_q.xy"), q, 2 * nq))
-        return 1;
-    /* random-order: same sites, queries shuffled with the continuing stream */
-    for (i = nq; i > 1; i--) {
-        size_t j = (size_t)(splitmix(&seed) % i);
-        double tx = q[2 * (i - 1)], ty = q[2 * (i - 1) + 1];
-        q[2 * (i - 1)] = q[2 * j], q[2 * (i - 1) + 1] = q[2 * j + 1];
-        q[2 * j] = tx, q[2 * j + 1] = ty;
-    }
-    if (!wr(P("random-order_q.xy"), q, 2 * nq))
-        return 1;
-    printf("first random site %d %d, last shuffled query %.17g %.17g\n", xy[0], xy[1], q[2 * nq - 2], q[2 * nq - 1]);
-    free(xy), free(gxy), free(q);
-    return 0;
-}
-EOF
-"$CC" -O2 -std=c11 -o "$S/gen" "$S/gen.c" 2>"$S/err" || { echo "peers_sibson.sh: cannot compile the input helper:" >&2; cat "$S/err" >&2; exit 1; }
-"$S/gen" "$S" >"$S/gen.out" 2>"$S/err" || { echo "peers_sibson.sh: the input helper failed:" >&2; cat "$S/err" >&2; exit 1; }
+# ---------------------------------------------------------------- inputs (vt-bench's own, as float64)
+"$S/vt-bench" sibson --dump "$S" >"$S/gen.out" 2>"$S/err" ||
+  { echo "peers_sibson.sh: vt-bench sibson --dump failed:" >&2; cat "$S/err" >&2; exit 1; }
 for f in random_q.xy grid_q.xy random-order_q.xy; do
   [ "$(stat -c %s "$S/$f")" = 16000000 ] || { echo "peers_sibson.sh: $S/$f has the wrong size" >&2; exit 1; }
 done
@@ -238,7 +139,7 @@ declare -A QDESC=(
   [grid]="$GRID_S; 10^6 queries (20+0.25c, 20+0.25r), raster order"
   [random-order]="$RAND_S; the random queries, Fisher-Yates shuffled (SplitMix64 stream continued)"
 )
-emit script start "" info "{\"reps\":$R,\"loadavg\":$(jstr "$(loadavg)"),\"date\":$(jstr "$(date -u +%FT%TZ)"),\"vt_bench\":$(jstr "$VT_BIN"),\"vt_bench_mtime\":$(jstr "$(date -u -r "$VT_BIN" +%FT%TZ)"),\"gen\":$(jstr "$(cat "$S/gen.out")"),\"versions\":$(jstr "$(tr '\n' ';' < "${VT_PEERS:-/tmp/vt-peers}/versions.txt" 2>/dev/null)")}"
+emit script start "" info "{\"reps\":$R,\"loadavg\":$(jstr "$(loadavg)"),\"date\":$(jstr "$(date -u +%FT%TZ)"),\"vt_bench\":$(jstr "$VT_BIN"),\"vt_bench_mtime\":$(jstr "$(date -u -r "$VT_BIN" +%FT%TZ)"),\"versions\":$(jstr "$(tr '\n' ';' < "${VT_PEERS:-/tmp/vt-peers}/versions.txt" 2>/dev/null)")}"
 
 # ---------------------------------------------------------------- (a) voroterra
 echo "peers_sibson.sh: voroterra: vt-bench sibson --reps $R" >&2

@@ -278,26 +278,31 @@ static int measure(const char *bench, const struct dcase *c, int reps)
  * Timed: the evaluation only (vt_sibson_value per query); site values are a smooth
  * function of position.
  */
-static int sibson_child(const char *name)
+#define SIBSON_EXT (1 << 24)
+
+/* The site value of every Sibson case: a ramp plus a small bounded ripple. */
+static double sibson_z(int32_t x, int32_t y)
 {
-    vt_delaunay *dt;
-    vt_sibson *sb;
+    return 100.0 * (double)x / SIBSON_EXT + 0.001 * (double)(x % 97) * (double)(y % 89);
+}
+
+/* The inputs of a Sibson case (a pure function of its name); returns 0 if unknown. */
+static int sibson_inputs(const char *name, int32_t **pxy, size_t *pns, double **pq, size_t *pnq)
+{
     int grid = !strcmp(name, "grid"), shuffled = !strcmp(name, "random-order");
     size_t ns, i, nq = 1000000;
     int32_t *xy;
-    double *q, *val, sum = 0, t0 = 0, t1 = 0;
+    double *q;
     uint64_t seed = 7;
-    struct rusage ru;
-    int r = VT_OK;
-    const int32_t ext = 1 << 24;
+    const int32_t ext = SIBSON_EXT;
 
     if (!grid && !shuffled && strcmp(name, "random"))
-        return 2;
+        return 0;
     ns = grid ? 317 * 317 : 100000 + 4;
     xy = malloc(2 * ns * sizeof *xy);
     q = malloc(2 * nq * sizeof *q);
     if (!xy || !q)
-        return 2;
+        return 0;
     if (grid) {
         for (i = 0; i < ns; i++)
             xy[2 * i] = (int32_t)(i % 317), xy[2 * i + 1] = (int32_t)(i / 317);
@@ -325,6 +330,58 @@ static int sibson_child(const char *name)
                 q[2 * j] = tx, q[2 * j + 1] = ty;
             }
     }
+    *pxy = xy, *pns = ns, *pq = q, *pnq = nq;
+    return 1;
+}
+
+/* --dump DIR: write each case's sites (x y z) and queries (x y) as raw little-endian
+ * float64 records - the peer kit's formats - so that peers_sibson.sh gives other tools
+ * exactly our inputs: DIR/CASE.xyz and DIR/CASE_q.xy. */
+static int sibson_dump(const char *dir)
+{
+    const char *cases[3] = { "random", "grid", "random-order" };
+    int k;
+    for (k = 0; k < 3; k++) {
+        int32_t *xy;
+        double *q;
+        size_t ns, nq, i;
+        char path[4096];
+        FILE *f;
+        int ok;
+        if (!sibson_inputs(cases[k], &xy, &ns, &q, &nq))
+            return 2;
+        snprintf(path, sizeof path, "%s/%s.xyz", dir, cases[k]);
+        ok = (f = fopen(path, "wb")) != NULL;
+        for (i = 0; ok && i < ns; i++) {
+            double r[3] = { xy[2 * i], xy[2 * i + 1], sibson_z(xy[2 * i], xy[2 * i + 1]) };
+            ok = fwrite(r, sizeof r, 1, f) == 1;
+        }
+        ok = f && fclose(f) == 0 && ok;
+        snprintf(path, sizeof path, "%s/%s_q.xy", dir, cases[k]);
+        ok = ok && (f = fopen(path, "wb")) != NULL;
+        ok = ok && fwrite(q, 2 * sizeof *q, nq, f) == nq;
+        ok = ok && fclose(f) == 0;
+        free(xy), free(q);
+        if (!ok) {
+            fprintf(stderr, "vt-bench: cannot write %s\n", path);
+            return 2;
+        }
+    }
+    return 0;
+}
+
+static int sibson_child(const char *name)
+{
+    vt_delaunay *dt;
+    vt_sibson *sb;
+    size_t ns, i, nq;
+    int32_t *xy;
+    double *q, *val, sum = 0, t0 = 0, t1 = 0;
+    struct rusage ru;
+    int r = VT_OK;
+
+    if (!sibson_inputs(name, &xy, &ns, &q, &nq))
+        return 2;
     if ((r = vt_delaunay_create(ns, NULL, &dt)) != VT_OK ||
         (r = vt_delaunay_insert_batch(dt, ns, xy, NULL, NULL)) != VT_OK)
         goto out;
@@ -333,7 +390,7 @@ static int sibson_child(const char *name)
     for (i = 0; i < ns; i++) {
         int32_t x, y;
         vt_delaunay_site(dt, (uint32_t)i, &x, &y);
-        val[i] = 100.0 * (double)x / ext + 0.001 * (double)(x % 97) * (double)(y % 89);
+        val[i] = sibson_z(x, y);
     }
     if ((r = vt_sibson_create(dt, NULL, &sb)) != VT_OK)
         goto out;
@@ -364,6 +421,8 @@ static int bench_sibson(int argc, char **argv)
             reps = atoi(argv[++a]);
         else if (!strcmp(argv[a], "--case") && a + 1 < argc)
             only = argv[++a];
+        else if (!strcmp(argv[a], "--dump") && a + 1 < argc)
+            return sibson_dump(argv[++a]);
         else {
             fprintf(stderr, "vt-bench sibson: unknown option '%s'\n", argv[a]);
             return 1;
