@@ -53,8 +53,13 @@ struct vt_hierarchy_params {
     const size_t *levels; /* borrowed: ascending tile counts of the recorded levels, or
                              NULL for 100, 200, 300, 400, 500, 1000, 2000, 4000, ... */
     size_t nlevels;
-    unsigned threads; /* Sibson re-evaluation threads, in [0, 16]: 0 = one per online
+    unsigned threads;  /* Sibson re-evaluation threads, in [0, 16]: 0 = one per online
                             CPU (default), 1 = none.  Results are identical for any value. */
+    double quant_step; /* >= 0: sites carry their height rounded to a multiple of this step
+                          (round half to even), as a decoder of the quantised stream would
+                          reconstruct them; errors stay measured against the original samples,
+                          so the report is the truth about that reconstruction.  0 = exact
+                          heights (default). */
 };
 
 VT_API void vt_hierarchy_params_default(struct vt_hierarchy_params *p);
@@ -130,6 +135,9 @@ VT_API int vt_hierarchy_level(const vt_hierarchy *h, size_t k, struct vt_level *
  * @return VT_OK, VT_E_DST_TOO_SMALL.
  */
 VT_API int vt_hierarchy_sites(const vt_hierarchy *h, uint32_t *out, size_t cap, size_t *n);
+
+/* The height site j carries (its sample's value, quantised when quant_step > 0). */
+VT_API double vt_hierarchy_site_value(const vt_hierarchy *h, size_t j);
 
 /* Position (lattice) and value of sample k; for grids k = r*w + c. */
 VT_API void vt_hierarchy_sample(const vt_hierarchy *h, size_t k, int32_t *x, int32_t *y, double *z);

@@ -48,6 +48,10 @@ static void compress_usage(FILE *f)
             "                     largest total squared error (lowest E2 per tile count)\n"
             "  --report -|FILE.md|FILE.csv|FILE.json  where the table goes (default: stdout, md)\n"
             "  --sites FILE.xyz   write the final level's sites as 'x y z' in input coordinates\n"
+            "                     (z: the height each site carries, quantised with --quant)\n"
+            "  --quant Q[%%]       sites carry heights rounded to multiples of Q (data units,\n"
+            "                     or percent of the amplitude with %%), as the quantised stream\n"
+            "                     will; errors stay measured against the input (default: exact)\n"
             "  --threads N        threads for the Sibson re-evaluations, 1..16 (default: one\n"
             "                     per CPU); the output does not depend on it\n"
             "  --quiet            no summary line on stderr\n");
@@ -159,6 +163,24 @@ static int progress_cb(void *opaque, size_t tiles, double l2)
     return 0;
 }
 
+/* The quantisation step in data units: absolute, or a percentage of the amplitude of
+ * the finite values (of zd or zf). */
+static double quant_step(double q, int pct, const double *zd, const float *zf, size_t n)
+{
+    double lo = INFINITY, hi = -INFINITY;
+    size_t i;
+    if (!pct || q <= 0)
+        return q;
+    for (i = 0; i < n; i++) {
+        double v = zd ? zd[i] : (double)zf[i];
+        if (!isfinite(v))
+            continue;
+        lo = v < lo ? v : lo;
+        hi = v > hi ? v : hi;
+    }
+    return hi > lo ? q / 100.0 * (hi - lo) : 0.0;
+}
+
 static int ends_with(const char *s, const char *suf)
 {
     size_t a = strlen(s), b = strlen(suf);
@@ -181,7 +203,8 @@ int vt_cmd_compress(int argc, char **argv)
     uint8_t *keep = NULL;
     size_t merged = 0, bad = 0;
     vt_hierarchy *h = NULL;
-    double t0, t1;
+    double t0, t1, quant = 0;
+    int quant_pct = 0;
     char *rep = NULL;
 
     memset(&g, 0, sizeof g);
@@ -239,6 +262,14 @@ int vt_cmd_compress(int argc, char **argv)
             if (!v)
                 return vt_cli_fail(VT_EXIT_USAGE, cmd, "--sites needs a file name");
             sites = v;
+            a++;
+        } else if (!strcmp(o, "--quant")) {
+            char *end;
+            if (!v || !((quant = strtod(v, &end)) > 0) || (*end && strcmp(end, "%")) ||
+                !(quant < 1e300))
+                return vt_cli_fail(VT_EXIT_USAGE, cmd,
+                                   "--quant needs a positive step, e.g. 0.5 or 0.05%%");
+            quant_pct = *end == '%';
             a++;
         } else if (!strcmp(o, "--threads")) {
             unsigned long long n;
@@ -303,12 +334,14 @@ int vt_cmd_compress(int argc, char **argv)
                     "voroterra compress: %s: merged %zu point(s) that share a lattice position "
                     "(step %g) with an earlier point; the earlier one is kept\n",
                     input, merged, lat.step);
+        prm.quant_step = quant_step(quant, quant_pct, z, NULL, k);
         r = vt_hierarchy_create_points(k, xy, z, &prm, NULL, &h, &bad);
     } else {
         if ((r = vt_io_read_f32(input, (uint32_t)w, (uint32_t)hh, &g, err, sizeof err)) != VT_OK) {
             code = vt_cli_fail(r == VT_E_INVALID ? VT_EXIT_USAGE : VT_EXIT_DATA, cmd, "%s", err);
             goto out;
         }
+        prm.quant_step = quant_step(quant, quant_pct, NULL, g.z, (size_t)g.w * g.h);
         r = vt_hierarchy_create_grid(g.z, g.w, g.h, &prm, NULL, &h);
     }
     if (r != VT_OK) {
@@ -366,6 +399,7 @@ int vt_cmd_compress(int argc, char **argv)
             int32_t x, y;
             double zz, px, py;
             vt_hierarchy_sample(h, ss[i], &x, &y, &zz);
+            zz = vt_hierarchy_site_value(h, i); /* the (quantised) height the site carries */
             if (scattered) {
                 px = lat.x0 + (double)x * lat.step, py = lat.y0 + (double)y * lat.step;
             } else {

@@ -54,11 +54,14 @@ struct vt_hierarchy {
 
     int grid;
     uint32_t w, h;
-    size_t n;       /* sample slots */
-    double *f;      /* [n] values, NaN = no data */
-    int32_t *pxy;   /* [2n] lattice positions of scattered samples (NULL for grids) */
-    uint8_t *valid; /* [n] */
-    double *e;      /* [n] current errors */
+    size_t n;         /* sample slots */
+    double *f;        /* [n] values, NaN = no data */
+    int32_t *pxy;     /* [2n] lattice positions of scattered samples (NULL for grids) */
+    uint8_t *valid;   /* [n] */
+    double *e;        /* [n] current errors */
+    uint8_t *is_site; /* [n] the sample is a site: its error (quantisation only) is final */
+    double quant;     /* site value quantisation step, 0 = exact values */
+    double site_linf; /* max |error| over the samples that are sites */
     uint32_t *next, *prev;
     size_t nvalid, nodata, nhull;
     double zmin, zmax, amp, scale;
@@ -121,6 +124,7 @@ void vt_hierarchy_destroy(vt_hierarchy *h)
     vt__free(&al, h->pxy);
     vt__free(&al, h->valid);
     vt__free(&al, h->e);
+    vt__free(&al, h->is_site);
     vt__free(&al, h->next);
     vt__free(&al, h->prev);
     vt__free(&al, h->vals);
@@ -254,6 +258,8 @@ static void rescan_max(vt_hierarchy *h, uint32_t s)
     double bv = -1;
     for (k = t->head; k != NONE; k = h->next[k]) {
         double v = fabs(h->e[k]);
+        if (h->is_site[k])
+            continue; /* a site's (quantisation) error cannot be refined away */
         if (v > bv || (v == bv && k < best))
             bv = v, best = k;
     }
@@ -301,8 +307,11 @@ static int add_site(vt_hierarchy *h, uint32_t s, uint32_t k)
     int r;
     if ((r = grow_sites(h, (size_t)s + 1)) != VT_OK)
         return r;
-    h->vals[s] = h->f[k];
+    /* quantised heights (round half to even: nearbyint in the default rounding mode,
+     * which the decoder reproduces exactly) */
+    h->vals[s] = h->quant > 0 ? h->quant * nearbyint(h->f[k] / h->quant) : h->f[k];
     h->site_sample[s] = k;
+    h->is_site[k] = 1;
     memset(&h->tiles[s], 0, sizeof h->tiles[s]);
     h->tiles[s].argmax = NONE;
     h->tiles[s].head = NONE;
@@ -328,7 +337,8 @@ static int affect(vt_hierarchy *h, uint32_t s)
 
 static double global_linf(const vt_hierarchy *h)
 {
-    return h->hp[1].n ? tile_key(h, 1, h->hp[1].a[0]) : 0.0;
+    double m = h->hp[1].n ? tile_key(h, 1, h->hp[1].a[0]) : 0.0;
+    return m > h->site_linf ? m : h->site_linf;
 }
 
 static double global_rms(const vt_hierarchy *h)
@@ -628,6 +638,9 @@ static int init_common(vt_hierarchy *h)
         if (r != VT_OK)
             goto out;
     }
+    for (i = 0; i < h->nsites; i++)
+        if (fabs(h->e[h->site_sample[i]]) > h->site_linf)
+            h->site_linf = fabs(h->e[h->site_sample[i]]);
     for (i = 0; i < h->nsites; i++) {
         rescan_max(h, (uint32_t)i);
         heap_fix(h, 0, (uint32_t)i);
@@ -646,9 +659,12 @@ static int alloc_arrays(vt_hierarchy *h, size_t n)
     h->f = vt__alloc(&h->al, (n + 1) * sizeof *h->f);
     h->valid = vt__alloc(&h->al, n + 1);
     h->e = vt__alloc(&h->al, (n + 1) * sizeof *h->e);
+    h->is_site = vt__alloc(&h->al, n + 1);
+    if (h->is_site)
+        memset(h->is_site, 0, n + 1);
     h->next = vt__alloc(&h->al, (n + 1) * sizeof *h->next);
     h->prev = vt__alloc(&h->al, (n + 1) * sizeof *h->prev);
-    return (h->f && h->valid && h->e && h->next && h->prev) ? VT_OK : VT_E_NOMEM;
+    return (h->f && h->valid && h->e && h->is_site && h->next && h->prev) ? VT_OK : VT_E_NOMEM;
 }
 
 static int new_handle(const struct vt_hierarchy_params *params, const struct vt_allocator *alloc,
@@ -666,7 +682,8 @@ static int new_handle(const struct vt_hierarchy_params *params, const struct vt_
          params->select != VT_SELECT_L2SUM) ||
         !(params->max_rms_pct >= 0 && params->max_rms_pct <= 100) ||
         !(params->max_err_pct >= 0 && params->max_err_pct <= 100) ||
-        (params->nlevels && !params->levels) || params->threads > 16)
+        (params->nlevels && !params->levels) || params->threads > 16 ||
+        !(params->quant_step >= 0 && params->quant_step < 1e300))
         return VT_E_INVALID;
     for (i = 1; i < params->nlevels; i++)
         if (params->levels[i] <= params->levels[i - 1])
@@ -688,6 +705,7 @@ static int new_handle(const struct vt_hierarchy_params *params, const struct vt_
         h->nwant = params->nlevels;
     }
     h->prm.levels = h->want;
+    h->quant = params->quant_step;
     *out = h;
     return VT_OK;
 }
@@ -865,6 +883,8 @@ int vt_hierarchy_step(vt_hierarchy *h)
     /* then the new values */
     if ((r = eval_samples(h, ch, nch, new_value)) != VT_OK)
         return r;
+    if (fabs(h->e[p]) > h->site_linf)
+        h->site_linf = fabs(h->e[p]);
     for (j = 0; j < h->naff; j++) {
         rescan_max(h, h->aff[j]);
         heap_fix(h, 0, h->aff[j]);
@@ -950,6 +970,11 @@ void vt_hierarchy_sample(const vt_hierarchy *h, size_t k, int32_t *x, int32_t *y
     *z = h->f[k];
 }
 
+double vt_hierarchy_site_value(const vt_hierarchy *h, size_t j)
+{
+    return h && j < h->nsites ? h->vals[j] : NAN;
+}
+
 double vt_hierarchy_approx(const vt_hierarchy *h, size_t k)
 {
     return h->valid[k] ? h->f[k] - h->e[k] : NAN;
@@ -967,8 +992,12 @@ int vt_hierarchy_tiles(const vt_hierarchy *h, struct vt_tile *out, size_t cap, s
         const struct tile *t = &h->tiles[i];
         out[i].site = (uint32_t)i;
         out[i].samples = t->count;
+        uint32_t k;
         out[i].rms = t->count ? sqrt((double)t->sum / h->scale / t->count) : 0.0;
-        out[i].linf = t->argmax == NONE ? 0.0 : fabs(h->e[t->argmax]);
+        out[i].linf = 0.0;
+        for (k = t->head; k != NONE; k = h->next[k]) /* sites included */
+            if (fabs(h->e[k]) > out[i].linf)
+                out[i].linf = fabs(h->e[k]);
     }
     return VT_OK;
 }
@@ -1044,6 +1073,25 @@ int vt_hierarchy_verify(vt_hierarchy *h)
         rescan_max(h, (uint32_t)i);
         if (h->tiles[i].argmax != best) {
             set_err(h, "tile %zu: stale maximum", i);
+            goto out;
+        }
+    }
+    {
+        double sl = 0;
+        size_t nsite = 0;
+        for (k = 0; k < h->n; k++)
+            nsite += h->is_site[k];
+        for (i = 0; i < h->nsites; i++) {
+            uint32_t k2 = h->site_sample[i];
+            if (!h->is_site[k2]) {
+                set_err(h, "site %zu's sample %lu is not marked", i, (unsigned long)k2);
+                goto out;
+            }
+            if (fabs(h->e[k2]) > sl)
+                sl = fabs(h->e[k2]);
+        }
+        if (nsite != h->nsites || sl != h->site_linf) {
+            set_err(h, "site marks or the sites' max error differ from a recomputation");
             goto out;
         }
     }

@@ -66,6 +66,11 @@ expect 0 '[1-9][0-9]* no-data skipped' -- compress "$tmp/holes.f32" --tiles 100
 expect 0 '\| 20 \|' -- compress "$tmp/cal.f32" --levels 10,20,30 --tiles 30
 expect 0 'tiles' -- compress "$tmp/cal.f32" --rms 1% --select linf
 expect 0 'tiles' -- compress "$tmp/cal.f32" --max-error 5 --select l2sum
+expect 0 'tiles' -- compress "$tmp/cal.f32" --tiles 200 --quant 0.5 --sites "$tmp/q.xyz"
+awk '{ v = $3 / 0.5; if (v != int(v)) bad = 1 } END { exit bad }' "$tmp/q.xyz" \
+    || { echo "FAIL: --quant 0.5 sites are not multiples of 0.5"; fails=$((fails + 1)); }
+expect 0 'tiles' -- compress "$tmp/pts.xyz" --tiles 200 --quant 0.05%
+expect 1 '--quant needs a positive step' -- compress "$tmp/cal.f32" --quant -1
 expect 0 'tiles' -- compress "$tmp/pts.xyz" --tiles 200 --report "$tmp/p.json" --sites "$tmp/p_sites.xyz"
 grep -q '"levels":\[{"tiles":100,' "$tmp/p.json" || { echo "FAIL: json report"; fails=$((fails + 1)); }
 [ "$(wc -l <"$tmp/p_sites.xyz")" -eq 200 ] || { echo "FAIL: --sites line count"; fails=$((fails + 1)); }

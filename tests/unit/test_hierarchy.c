@@ -35,7 +35,7 @@ static void check_every_step(const char *name, vt_hierarchy *h, int steps)
 }
 
 /* E2 and Einf of the final site set, recomputed independently in plain doubles. */
-static void check_global_errors(const char *name, vt_hierarchy *h, int grid, uint32_t w)
+static void check_global_errors(const char *name, vt_hierarchy *h, double quant)
 {
     struct vt_hierarchy_info info;
     vt_delaunay *dt;
@@ -52,6 +52,8 @@ static void check_global_errors(const char *name, vt_hierarchy *h, int grid, uin
     for (i = 0; i < ns; i++) {
         int32_t x, y;
         vt_hierarchy_sample(h, ss[i], &x, &y, &vals[i]);
+        if (quant > 0) /* the decoder's reconstruction of a quantised height */
+            vals[i] = quant * nearbyint(vals[i] / quant);
         vt_delaunay_insert(dt, x, y, VT_NO_SITE, NULL);
     }
     vt_sibson_create(dt, NULL, &sb);
@@ -68,7 +70,6 @@ static void check_global_errors(const char *name, vt_hierarchy *h, int grid, uin
             mx = fabs(z - a);
         n++;
     }
-    (void)grid, (void)w;
     CHECK(n == info.samples, "%s: %zu samples evaluated, %zu reported", name, n, info.samples);
     CHECK(mx == info.linf, "%s: Einf %.17g, recomputed %.17g", name, info.linf, mx);
     CHECK(fabs(sqrt(sum / (double)n) - info.rms) <= 1e-12 * (info.rms + 1e-300),
@@ -79,7 +80,7 @@ static void check_global_errors(const char *name, vt_hierarchy *h, int grid, uin
 }
 
 static void grid_case(const char *name, uint32_t w, uint32_t hh, double holes, int select,
-                      int steps, uint64_t seed)
+                      int steps, uint64_t seed, double quant)
 {
     float *z = malloc((size_t)w * hh * sizeof *z);
     struct vt_hierarchy_params prm;
@@ -94,11 +95,12 @@ static void grid_case(const char *name, uint32_t w, uint32_t hh, double holes, i
     }
     vt_hierarchy_params_default(&prm);
     prm.select = select;
+    prm.quant_step = quant;
     r = vt_hierarchy_create_grid(z, w, hh, &prm, NULL, &h);
     CHECK(r == VT_OK, "%s: create: %s", name, vt_strerror(r));
     if (r == VT_OK) {
         check_every_step(name, h, steps);
-        check_global_errors(name, h, 1, w);
+        check_global_errors(name, h, quant);
         vt_hierarchy_destroy(h);
     }
     free(z);
@@ -124,7 +126,7 @@ static void points_case(const char *name, size_t n, int select, int steps, uint6
     CHECK(r == VT_OK, "%s: create: %s", name, vt_strerror(r));
     if (r == VT_OK) {
         check_every_step(name, h, steps);
-        check_global_errors(name, h, 0, 0);
+        check_global_errors(name, h, 0);
         vt_hierarchy_destroy(h);
     }
     /* a duplicate position is refused and named */
@@ -294,12 +296,16 @@ int main(void)
 {
     bad_input();
     linear_exact_after_l0();
-    grid_case("grid-l2", 40, 30, 0.0, VT_SELECT_L2, 400, 1);
-    grid_case("grid-linf", 40, 30, 0.0, VT_SELECT_LINF, 400, 2);
-    grid_case("grid-nodata-l2", 40, 30, 0.15, VT_SELECT_L2, 300, 3);
-    grid_case("grid-nodata-linf", 37, 29, 0.3, VT_SELECT_LINF, 300, 4);
-    grid_case("grid-to-zero", 14, 11, 0.0, VT_SELECT_L2, 1000, 5);
-    grid_case("grid-l2sum", 40, 30, 0.1, VT_SELECT_L2SUM, 300, 8);
+    grid_case("grid-l2", 40, 30, 0.0, VT_SELECT_L2, 400, 1, 0);
+    grid_case("grid-linf", 40, 30, 0.0, VT_SELECT_LINF, 400, 2, 0);
+    grid_case("grid-nodata-l2", 40, 30, 0.15, VT_SELECT_L2, 300, 3, 0);
+    grid_case("grid-nodata-linf", 37, 29, 0.3, VT_SELECT_LINF, 300, 4, 0);
+    grid_case("grid-to-zero", 14, 11, 0.0, VT_SELECT_L2, 1000, 5, 0);
+    grid_case("grid-l2sum", 40, 30, 0.1, VT_SELECT_L2SUM, 300, 8, 0);
+    /* quantised site heights (a step of 0.7 m on integer heights: every site carries a
+     * quantisation error, which must never be "refined" by inserting the site again) */
+    grid_case("grid-quant-l2", 40, 30, 0.1, VT_SELECT_L2, 600, 9, 0.7);
+    grid_case("grid-quant-linf-to-end", 16, 12, 0.0, VT_SELECT_LINF, 1000, 10, 0.7);
     points_case("points-l2", 1000, VT_SELECT_L2, 250, 6);
     points_case("points-linf", 1000, VT_SELECT_LINF, 250, 7);
     sibson_surface(VT_SELECT_L2, 21);
