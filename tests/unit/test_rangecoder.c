@@ -1,10 +1,42 @@
 /*
- * test_rangecoder.c - the stream's entropy coder: round trips of skewed bits, raw
+ * test_rangecoder.c - the stream's entropy coder and checksum (CRC-32 against its check
+ * values and a bit-by-bit reference); round trips of skewed bits, raw
  * bits and integers over their whole range; compression close to the entropy of a
  * known source; byte-identical output; truncation detected, never a crash.
  */
+#include "common/crc32.h"
 #include "stream/rangecoder.h"
 #include "test_util.h"
+
+/* CRC-32 against the standard check values and a bit-by-bit reference. */
+static void test_crc32(void)
+{
+    static unsigned char buf[4096];
+    uint64_t seed = 9;
+    size_t i, n;
+    CHECK(vt__crc32(0, "123456789", 9) == 0xCBF43926u, "crc32 check value %08lx",
+          (unsigned long)vt__crc32(0, "123456789", 9));
+    CHECK(vt__crc32(0, "", 0) == 0, "crc32 of nothing");
+    CHECK(vt__crc32(0, "The quick brown fox jumps over the lazy dog", 43) == 0x414FA339u,
+          "crc32 of the fox");
+    for (i = 0; i < sizeof buf; i++)
+        buf[i] = (unsigned char)t_rand(&seed);
+    for (n = 0; n < sizeof buf; n += 1 + n / 3) {
+        uint32_t ref = 0xFFFFFFFFu;
+        size_t k;
+        int b;
+        for (k = 0; k < n; k++) {
+            ref ^= buf[k];
+            for (b = 0; b < 8; b++)
+                ref = (ref >> 1) ^ ((ref & 1u) ? 0xEDB88320u : 0u);
+        }
+        ref = ~ref;
+        CHECK(vt__crc32(0, buf, n) == ref, "crc32 of %zu bytes", n);
+        /* continuing over two parts gives the same */
+        CHECK(vt__crc32(vt__crc32(0, buf, n / 2), buf + n / 2, n - n / 2) == ref,
+              "crc32 continued over %zu bytes", n);
+    }
+}
 
 static double entropy(double p)
 {
@@ -114,6 +146,7 @@ static void test_ints(uint64_t seed)
 
 int main(void)
 {
+    test_crc32();
     test_bits(0.5, 200000, 1);
     test_bits(0.1, 200000, 2);
     test_bits(0.01, 200000, 3);
