@@ -77,6 +77,16 @@ VT_API int vt_io_quantise(const struct vt_points *p, struct vt_lattice *lat, int
 VT_API int vt_io_write_atomic(const char *path, const void *data, size_t len, char *err,
                               size_t errcap);
 
+/*
+ * The same for several files that belong together: every file is first written to its
+ * temporary, and only when all of them are complete are they renamed into place (a
+ * failure leaves every earlier output untouched and no temporary behind).  Paths "-"
+ * are written to stdout after the renames.
+ * @return VT_OK, VT_E_IO, VT_E_NOMEM.
+ */
+VT_API int vt_io_write_atomic_n(size_t n, const char *const *paths, const void *const *data,
+                                const size_t *lens, char *err, size_t errcap);
+
 #ifdef __cplusplus
 }
 #endif

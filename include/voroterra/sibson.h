@@ -99,12 +99,14 @@ VT_API int vt_sibson_raster(vt_sibson *s, const double *values, size_t t, double
 typedef struct vt_samples vt_samples;
 
 /*
- * Scattered samples at xy[2n] (lattice units, copied).  dt must be 2-D; every
- * sample gets its owner now.
+ * Scattered samples at xy[2n] (lattice units, copied); valid (may be NULL) [n]: 0
+ * marks a no-data sample, which gets no owner and is never reported.  dt must be
+ * 2-D; every valid sample gets its owner now.
  * @return VT_OK, VT_E_INVALID, VT_E_DEGENERATE, VT_E_NONFINITE, VT_E_RANGE, VT_E_NOMEM.
  */
 VT_API int vt_samples_create(const vt_delaunay *dt, size_t n, const double *xy,
-                             const struct vt_allocator *alloc, vt_samples **out);
+                             const uint8_t *valid, const struct vt_allocator *alloc,
+                             vt_samples **out);
 
 /*
  * Grid samples: sample r*w + c at lattice point (c, r).  valid (may be NULL) [w*h]:

@@ -201,7 +201,7 @@ int vt_cmd_compress(int argc, char **argv)
     int32_t *xy = NULL;
     double *z = NULL;
     uint8_t *keep = NULL;
-    size_t merged = 0, bad = 0;
+    size_t merged = 0, bad = 0, nodata_pts = 0;
     vt_hierarchy *h = NULL;
     double t0, t1, quant = 0;
     int quant_pct = 0;
@@ -316,10 +316,28 @@ int vt_cmd_compress(int argc, char **argv)
             code = vt_cli_fail(VT_EXIT_DATA, cmd, "%s: %zu points, need at least 3", input, pts.n);
             goto out;
         }
+        /* no-data points (non-finite z) are skipped before the lattice is chosen, so
+         * that they can neither shape it nor displace a valid point at their position */
+        for (i = 0; i < pts.n; i++)
+            if (isfinite(pts.z[i]))
+                pts.x[k] = pts.x[i], pts.y[k] = pts.y[i], pts.z[k++] = pts.z[i];
+        nodata_pts = pts.n - k;
+        pts.n = k;
+        k = 0;
+        if (pts.n < 3) {
+            code = vt_cli_fail(VT_EXIT_DATA, cmd,
+                               "%s: %zu points with a finite height (%zu no-data), need at least 3",
+                               input, pts.n, nodata_pts);
+            goto out;
+        }
         xy = malloc(2 * pts.n * sizeof *xy);
         z = malloc(pts.n * sizeof *z);
         keep = malloc(pts.n);
-        if (!xy || !z || !keep || vt_io_quantise(&pts, &lat, xy, keep, &merged) != VT_OK) {
+        if (!xy || !z || !keep) {
+            code = vt_cli_fail(VT_EXIT_DATA, cmd, "%s: out of memory", input);
+            goto out;
+        }
+        if (vt_io_quantise(&pts, &lat, xy, keep, &merged) != VT_OK) {
             code =
                 vt_cli_fail(VT_EXIT_DATA, cmd, "%s: cannot place the points on a lattice", input);
             goto out;
@@ -367,52 +385,52 @@ int vt_cmd_compress(int argc, char **argv)
     }
     t1 = now();
 
-    /* outputs: the report, then the sites; each written atomically */
+    /* outputs: the report and the sites, made in memory, then written together (all
+     * temporaries first, renamed only when every one is complete) */
     {
         enum vt_report_format fmt = ends_with(report, ".csv")    ? VT_REPORT_CSV
                                     : ends_with(report, ".json") ? VT_REPORT_JSON
                                                                  : VT_REPORT_MD;
-        size_t len;
+        struct buf b = { NULL, 0, 0 };
+        const char *paths[2];
+        const void *data[2];
+        size_t lens[2], len, nout = 1;
         vt_hierarchy_report(h, fmt, NULL, 0, &len);
         rep = malloc(len + 1);
         if (!rep || vt_hierarchy_report(h, fmt, rep, len + 1, &len) != VT_OK) {
             code = vt_cli_fail(VT_EXIT_DATA, cmd, "out of memory");
             goto out;
         }
-        if ((r = vt_io_write_atomic(report, rep, len, err, sizeof err)) != VT_OK) {
-            code = vt_cli_fail(VT_EXIT_DATA, cmd, "%s", err);
-            goto out;
-        }
-    }
-    if (sites) {
-        struct buf b = { NULL, 0, 0 };
-        size_t ns, i;
-        uint32_t *ss;
-        vt_hierarchy_sites(h, NULL, 0, &ns);
-        ss = malloc(ns * sizeof *ss + 1);
-        if (!ss) {
-            code = vt_cli_fail(VT_EXIT_DATA, cmd, "out of memory");
-            goto out;
-        }
-        vt_hierarchy_sites(h, ss, ns, &ns);
-        for (i = 0; i < ns; i++) {
-            int32_t x, y;
-            double zz, px, py;
-            vt_hierarchy_sample(h, ss[i], &x, &y, &zz);
-            zz = vt_hierarchy_site_value(h, i); /* the (quantised) height the site carries */
-            if (scattered) {
-                px = lat.x0 + (double)x * lat.step, py = lat.y0 + (double)y * lat.step;
-            } else {
-                px = g.x0 + (double)x * g.dx, py = g.y0 - (double)y * g.dy;
-            }
-            if (buf_line(&b, px, py, zz, scattered ? lat.decimals : -1)) {
-                free(ss), free(b.p);
+        paths[0] = report, data[0] = rep, lens[0] = len;
+        if (sites) {
+            size_t ns, i;
+            uint32_t *ss;
+            vt_hierarchy_sites(h, NULL, 0, &ns);
+            ss = malloc(ns * sizeof *ss + 1);
+            if (!ss) {
                 code = vt_cli_fail(VT_EXIT_DATA, cmd, "out of memory");
                 goto out;
             }
+            vt_hierarchy_sites(h, ss, ns, &ns);
+            for (i = 0; i < ns; i++) {
+                int32_t x, y;
+                double zz, px, py;
+                vt_hierarchy_sample(h, ss[i], &x, &y, &zz);
+                zz = vt_hierarchy_site_value(h, i); /* the (quantised) height the site carries */
+                if (scattered)
+                    px = lat.x0 + (double)x * lat.step, py = lat.y0 + (double)y * lat.step;
+                else
+                    px = g.x0 + (double)x * g.dx, py = g.y0 - (double)y * g.dy;
+                if (buf_line(&b, px, py, zz, scattered ? lat.decimals : -1)) {
+                    free(ss), free(b.p);
+                    code = vt_cli_fail(VT_EXIT_DATA, cmd, "out of memory");
+                    goto out;
+                }
+            }
+            free(ss);
+            paths[1] = sites, data[1] = b.p ? b.p : "", lens[1] = b.len, nout = 2;
         }
-        free(ss);
-        r = vt_io_write_atomic(sites, b.p ? b.p : "", b.len, err, sizeof err);
+        r = vt_io_write_atomic_n(nout, paths, data, lens, err, sizeof err);
         free(b.p);
         if (r != VT_OK) {
             code = vt_cli_fail(VT_EXIT_DATA, cmd, "%s", err);
@@ -425,8 +443,8 @@ int vt_cmd_compress(int argc, char **argv)
         fprintf(stderr,
                 "voroterra compress: %s: %zu samples (%zu no-data skipped), L0 %zu sites, "
                 "%zu tiles, E2 %.4f %%, Einf %.4f %% of amplitude %g, %.3f s\n",
-                input, info.samples, info.nodata, info.hull_sites, info.tiles, info.l2_pct,
-                info.linf_pct, info.amplitude, t1 - t0);
+                input, info.samples, info.nodata + nodata_pts, info.hull_sites, info.tiles,
+                info.l2_pct, info.linf_pct, info.amplitude, t1 - t0);
     }
 out:
     vt_hierarchy_destroy(h);

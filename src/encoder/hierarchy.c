@@ -85,6 +85,7 @@ struct vt_hierarchy {
     struct vt_level *lv;
     size_t nlv, cap_lv;
     int ran;
+    int broken; /* sticky status of a step that failed half way */
     char errmsg[160];
 };
 
@@ -162,10 +163,15 @@ static inline int64_t qsq(const vt_hierarchy *h, double e)
 static double tile_key(const vt_hierarchy *h, int which, uint32_t s)
 {
     const struct tile *t = &h->tiles[s];
-    if (which == 0)
-        return h->prm.select == VT_SELECT_L2SUM ? (double)t->sum
-               : t->count                       ? (double)t->sum / (double)t->count
+    if (which == 0) {
+        /* The tile's own site keeps its quantisation error (0 without quantisation):
+         * it counts in the reported errors but not in the selection, which could not
+         * reduce it.  The mean stays over all the tile's samples, as in the paper. */
+        __int128 sum = t->sum - (h->quant > 0 ? qsq(h, h->e[h->site_sample[s]]) : 0);
+        return h->prm.select == VT_SELECT_L2SUM ? (double)sum
+               : t->count                       ? (double)sum / (double)t->count
                                                 : 0.0;
+    }
     return t->argmax == NONE ? 0.0 : fabs(h->e[t->argmax]);
 }
 
@@ -574,8 +580,11 @@ static int init_common(vt_hierarchy *h)
     }
     h->amp = h->zmax - h->zmin;
     {
+        /* Sibson values are convex combinations of site heights, which lie within
+         * q/2 of the samples' range: |error| <= amplitude + q/2. */
+        double emax = h->amp + 0.5 * h->quant;
         int ex;
-        frexp(h->amp > 0 ? h->amp * h->amp : 1.0, &ex); /* amp^2 < 2^ex */
+        frexp(emax > 0 ? emax * emax : 1.0, &ex); /* emax^2 < 2^ex */
         h->scale = ldexp(1.0, 61 - ex);
     }
 
@@ -606,7 +615,7 @@ static int init_common(vt_hierarchy *h)
         }
         for (i = 0; i < 2 * h->n; i++)
             sxy[i] = h->pxy[i];
-        r = vt_samples_create(h->dt, h->n, sxy, &h->al, &h->S);
+        r = vt_samples_create(h->dt, h->n, sxy, h->valid, &h->al, &h->S);
     }
     if (r != VT_OK)
         goto out;
@@ -655,6 +664,7 @@ out:
 
 static int alloc_arrays(vt_hierarchy *h, size_t n)
 {
+    size_t k;
     h->n = n;
     h->f = vt__alloc(&h->al, (n + 1) * sizeof *h->f);
     h->valid = vt__alloc(&h->al, n + 1);
@@ -664,7 +674,11 @@ static int alloc_arrays(vt_hierarchy *h, size_t n)
         memset(h->is_site, 0, n + 1);
     h->next = vt__alloc(&h->al, (n + 1) * sizeof *h->next);
     h->prev = vt__alloc(&h->al, (n + 1) * sizeof *h->prev);
-    return (h->f && h->valid && h->e && h->is_site && h->next && h->prev) ? VT_OK : VT_E_NOMEM;
+    if (!(h->f && h->valid && h->e && h->is_site && h->next && h->prev))
+        return VT_E_NOMEM;
+    for (k = 0; k <= n; k++)
+        h->next[k] = h->prev[k] = NONE;
+    return VT_OK;
 }
 
 static int new_handle(const struct vt_hierarchy_params *params, const struct vt_allocator *alloc,
@@ -740,7 +754,7 @@ int vt_hierarchy_create_grid(const float *z, uint32_t w, uint32_t hh,
     if (!out)
         return VT_E_INVALID;
     *out = NULL;
-    if (!z || w == 0 || hh == 0 || (uint64_t)w * hh >= UINT32_MAX || w > VT_COORD_MAX + 1u ||
+    if (!z || w == 0 || hh == 0 || (uint64_t)w * hh > INT32_MAX || w > VT_COORD_MAX + 1u ||
         hh > VT_COORD_MAX + 1u)
         return VT_E_INVALID;
     if ((r = new_handle(params, alloc, &h)) != VT_OK)
@@ -769,7 +783,7 @@ int vt_hierarchy_create_points(size_t n, const int32_t *xy, const double *z,
     *out = NULL;
     if ((!xy || !z) && n)
         return VT_E_INVALID;
-    if (n >= UINT32_MAX)
+    if (n > INT32_MAX) /* sample indices travel as int32 in the hull and duplicate scans */
         return VT_E_INVALID;
     for (k = 0; k < n; k++)
         if (xy[2 * k] < 0 || xy[2 * k] > VT_COORD_MAX || xy[2 * k + 1] < 0 ||
@@ -817,7 +831,7 @@ fail:
 
 /* ---- refinement ------------------------------------------------------------------- */
 
-int vt_hierarchy_step(vt_hierarchy *h)
+static int step(vt_hierarchy *h, int *committed)
 {
     const uint32_t *ch, *mv, *pv;
     size_t nch, nmv, j;
@@ -825,8 +839,6 @@ int vt_hierarchy_step(vt_hierarchy *h)
     int32_t x, y;
     int r, which;
 
-    if (!h)
-        return VT_E_INVALID;
     which = h->prm.select == VT_SELECT_LINF ? 1 : 0;
     if (h->hp[which].n == 0)
         return VT_E_NOT_FOUND;
@@ -840,11 +852,15 @@ int vt_hierarchy_step(vt_hierarchy *h)
         return VT_E_NOT_FOUND; /* every error is zero */
     p = h->tiles[m].argmax;
     position(h, p, &x, &y);
+    /* everything that can fail before the triangulation changes, fails here */
+    if ((r = grow_sites(h, h->nsites + 1)) != VT_OK)
+        return r;
     r = vt_delaunay_insert(h->dt, x, y, m, &s);
     if (r != VT_OK) {
         set_err(h, "inserting sample %lu: %s", (unsigned long)p, vt_strerror(r));
         return r == VT_E_DUPLICATE ? VT_E_CHECK : r;
     }
+    *committed = 1;
     if ((r = add_site(h, s, p)) != VT_OK)
         return r;
     if ((r = vt_samples_update(h->S, h->dt, s, &ch, &nch, &mv, &pv, &nmv)) != VT_OK)
@@ -891,6 +907,24 @@ int vt_hierarchy_step(vt_hierarchy *h)
         heap_fix(h, 1, h->aff[j]);
     }
     return levels_upto(h);
+}
+
+/* A step that fails after the triangulation changed leaves the handle half updated:
+ * the failure is sticky, every later step and run returns it. */
+int vt_hierarchy_step(vt_hierarchy *h)
+{
+    int r, committed = 0;
+    if (!h)
+        return VT_E_INVALID;
+    if (h->broken)
+        return h->broken;
+    r = step(h, &committed);
+    if (r != VT_OK && r != VT_E_NOT_FOUND && committed) {
+        h->broken = r;
+        set_err(h, "a refinement step failed half way (%s); the hierarchy is unusable",
+                vt_strerror(r));
+    }
+    return r;
 }
 
 int vt_hierarchy_run(vt_hierarchy *h, vt_progress_fn progress, void *opaque)

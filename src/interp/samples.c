@@ -117,7 +117,7 @@ enum { CLS_INSIDE = 0, CLS_HULL = 1, CLS_OUTSIDE = 2, CLS_NODATA = 3 };
 
 static int is_valid(const vt_samples *S, size_t k)
 {
-    return !(S->grid && S->valid && !S->valid[k]);
+    return !(S->valid && !S->valid[k]);
 }
 
 /* Inside the hull, on its boundary (where Sibson is the 1-D limit along the hull
@@ -131,6 +131,9 @@ static int classify(const vt_delaunay *dt, double x, double y, int32_t *t)
         return CLS_OUTSIDE;
     *t = u;
     v = dt->tri[u].v;
+    for (j = 0; j < 3; j++) /* at a site the value is the site's, whatever the walk found */
+        if (dt->pts[v[j]].x == x && dt->pts[v[j]].y == y)
+            return CLS_INSIDE;
     for (j = 0; j < 3; j++)
         if (vt__tri_is_inf(dt, vt__tri_of(vt__twin(dt, 4 * u + j))) &&
             vt__orient2d_q(dt->pts[v[j]], dt->pts[v[(j + 1) % 3]], x, y) == 0)
@@ -188,7 +191,7 @@ int vt_samples_create_grid(const vt_delaunay *dt, uint32_t w, uint32_t h, const 
     return VT_OK;
 }
 
-int vt_samples_create(const vt_delaunay *dt, size_t n, const double *xy,
+int vt_samples_create(const vt_delaunay *dt, size_t n, const double *xy, const uint8_t *valid,
                       const struct vt_allocator *alloc, vt_samples **out)
 {
     vt_samples *S;
@@ -207,6 +210,12 @@ int vt_samples_create(const vt_delaunay *dt, size_t n, const double *xy,
     S->xy = vt__alloc(&S->al, (2 * n + 1) * sizeof *S->xy);
     if (!S->xy)
         goto nomem;
+    if (valid) {
+        S->valid = vt__alloc(&S->al, n + 1);
+        if (!S->valid)
+            goto nomem;
+        memcpy(S->valid, valid, n);
+    }
     for (i = 0; i < 2 * n; i++)
         S->xy[i] = vt__query_coord(xy[i]);
     minx = maxx = n ? S->xy[0] : 0;
@@ -233,9 +242,12 @@ int vt_samples_create(const vt_delaunay *dt, size_t n, const double *xy,
     memset(S->bstart, 0, (nb + 1) * sizeof *S->bstart);
     for (pass = 0; pass < 2; pass++) {
         for (i = 0; i < n; i++) {
-            size_t bx = (size_t)((S->xy[2 * i] - minx) / S->bs);
-            size_t by = (size_t)((S->xy[2 * i + 1] - miny) / S->bs);
-            size_t b = (by < S->gh ? by : S->gh - 1) * S->gw + (bx < S->gw ? bx : S->gw - 1);
+            size_t bx, by, b;
+            if (!is_valid(S, i))
+                continue; /* no-data samples are never reported */
+            bx = (size_t)((S->xy[2 * i] - minx) / S->bs);
+            by = (size_t)((S->xy[2 * i + 1] - miny) / S->bs);
+            b = (by < S->gh ? by : S->gh - 1) * S->gw + (bx < S->gw ? bx : S->gw - 1);
             if (pass == 0)
                 S->bstart[b + 1]++;
             else
@@ -298,15 +310,21 @@ static int report(vt_samples *S, uint32_t k)
     return push(&S->al, &S->changed, &S->nchanged, &S->cap_changed, k);
 }
 
-/* Owner check of sample k against the new site (once per update). */
-static int check_owner(vt_samples *S, const vt_delaunay *dt, uint32_t site, uint32_t k)
+/* Owner check of sample k against the new site: once per update when `stamp`
+ * (the circle scans), unconditionally otherwise (the full pass after the hull grew,
+ * which must not hide the samples from the circle scans that follow). */
+static int owner_check(vt_samples *S, const vt_delaunay *dt, uint32_t site, uint32_t k, int stamp)
 {
     uint32_t o = S->owner[k];
     double qx, qy;
     int c, r;
-    if (S->seen[k] == S->epoch)
+    if (stamp) {
+        if (S->seen[k] == S->epoch)
+            return VT_OK;
+        S->seen[k] = S->epoch;
+    }
+    if (o == site)
         return VT_OK;
-    S->seen[k] = S->epoch;
     vt_samples_position(S, k, &qx, &qy);
     c = vt__closer_q(dt->pts[site], dt->pts[o], qx, qy);
     if (c < 0 || (c == 0 && vt__pt_less(dt->pts[site], dt->pts[o]))) {
@@ -372,6 +390,11 @@ static int visit_box(vt_samples *S, const vt_delaunay *dt, uint32_t site, const 
 
 /* (a) strictly inside the circumcircle of created triangle v: the new site is a
  * natural neighbour, so an interior sample's value changes; any sample's owner may. */
+static int check_owner(vt_samples *S, const vt_delaunay *dt, uint32_t site, uint32_t k)
+{
+    return owner_check(S, dt, site, k, 1);
+}
+
 static int in_circle_fn(vt_samples *S, const vt_delaunay *dt, uint32_t site, const uint32_t v[3],
                         uint32_t k)
 {
@@ -417,6 +440,7 @@ static int at_site_fn(vt_samples *S, const vt_delaunay *dt, uint32_t site, const
     vt_samples_position(S, k, &qx, &qy);
     if (qx != dt->pts[site].x || qy != dt->pts[site].y)
         return VT_OK;
+    S->cls[k] = CLS_INSIDE; /* at a site: the class classify() gives, whatever the walk */
     if ((r = report(S, k)) != VT_OK)
         return r;
     return check_owner(S, dt, site, k);
@@ -461,7 +485,7 @@ int vt_samples_update(vt_samples *S, const vt_delaunay *dt, uint32_t site, const
             if (c != S->cls[k] && c != CLS_OUTSIDE && (r = report(S, (uint32_t)k)) != VT_OK)
                 return r;
             S->cls[k] = (uint8_t)c;
-            if ((r = check_owner(S, dt, site, (uint32_t)k)) != VT_OK)
+            if ((r = owner_check(S, dt, site, (uint32_t)k, 0)) != VT_OK)
                 return r;
         }
     }

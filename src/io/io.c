@@ -383,38 +383,68 @@ int vt_io_quantise(const struct vt_points *p, struct vt_lattice *lat, int32_t *x
 
 int vt_io_write_atomic(const char *path, const void *data, size_t len, char *err, size_t errcap)
 {
-    char *tmp;
+    return vt_io_write_atomic_n(1, &path, &data, &len, err, errcap);
+}
+
+static int write_temp(const char *path, const void *data, size_t len, char **tmp, char *err,
+                      size_t errcap)
+{
+    size_t pl = strlen(path);
     FILE *f;
-    size_t pl;
-    if (!strcmp(path, "-")) {
-        if (fwrite(data, 1, len, stdout) != len || fflush(stdout) != 0)
-            return fail(err, errcap, VT_E_IO, "stdout: write error");
-        return VT_OK;
-    }
-    pl = strlen(path);
-    tmp = malloc(pl + 32);
-    if (!tmp)
+    *tmp = malloc(pl + 32);
+    if (!*tmp)
         return fail(err, errcap, VT_E_NOMEM, "%s: out of memory", path);
-    snprintf(tmp, pl + 32, "%s.tmp.%ld", path, (long)getpid());
-    f = fopen(tmp, "wb");
+    snprintf(*tmp, pl + 32, "%s.tmp.%ld", path, (long)getpid());
+    f = fopen(*tmp, "wb");
     if (!f) {
         int code = fail(err, errcap, VT_E_IO, "%s: cannot create: %s", path, strerror(errno));
-        free(tmp);
+        free(*tmp);
+        *tmp = NULL;
         return code;
     }
     if (fwrite(data, 1, len, f) != len || fflush(f) != 0 || ferror(f)) {
         int e = errno;
         fclose(f);
-        remove(tmp);
-        free(tmp);
+        remove(*tmp);
+        free(*tmp);
+        *tmp = NULL;
         return fail(err, errcap, VT_E_IO, "%s: write error: %s", path, strerror(e));
     }
-    if (fclose(f) != 0 || rename(tmp, path) != 0) {
+    if (fclose(f) != 0) {
         int e = errno;
-        remove(tmp);
-        free(tmp);
-        return fail(err, errcap, VT_E_IO, "%s: cannot write: %s", path, strerror(e));
+        remove(*tmp);
+        free(*tmp);
+        *tmp = NULL;
+        return fail(err, errcap, VT_E_IO, "%s: write error: %s", path, strerror(e));
+    }
+    return VT_OK;
+}
+
+int vt_io_write_atomic_n(size_t n, const char *const *paths, const void *const *data,
+                         const size_t *lens, char *err, size_t errcap)
+{
+    char **tmp = calloc(n + 1, sizeof *tmp);
+    size_t i;
+    int r = VT_OK;
+    if (!tmp)
+        return fail(err, errcap, VT_E_NOMEM, "out of memory");
+    for (i = 0; i < n && r == VT_OK; i++)
+        if (strcmp(paths[i], "-"))
+            r = write_temp(paths[i], data[i], lens[i], &tmp[i], err, errcap);
+    for (i = 0; i < n && r == VT_OK; i++)
+        if (tmp[i] && rename(tmp[i], paths[i]) != 0)
+            r = fail(err, errcap, VT_E_IO, "%s: cannot write: %s", paths[i], strerror(errno));
+    for (i = 0; i < n; i++) {
+        if (tmp[i]) {
+            if (r != VT_OK)
+                remove(tmp[i]);
+            free(tmp[i]);
+        }
     }
     free(tmp);
-    return VT_OK;
+    for (i = 0; i < n && r == VT_OK; i++)
+        if (!strcmp(paths[i], "-") &&
+            (fwrite(data[i], 1, lens[i], stdout) != lens[i] || fflush(stdout) != 0))
+            r = fail(err, errcap, VT_E_IO, "stdout: write error");
+    return r;
 }

@@ -113,6 +113,10 @@ expect 2 'cannot create' -- compress "$tmp/cal.f32" --tiles 50 --report "$tmp/no
 [ ! -e "$tmp/nodir/r.md" ] || { echo "FAIL: partial report"; fails=$((fails + 1)); }
 expect 2 'cannot create' -- compress "$tmp/cal.f32" --tiles 50 --report "$tmp/r.md" --sites "$tmp/nodir/s.xyz"
 ls "$tmp"/r.md.tmp.* >/dev/null 2>&1 && { echo "FAIL: temporary file left"; fails=$((fails + 1)); }
+[ ! -e "$tmp/r.md" ] || { echo "FAIL: report written although the sites could not be"; fails=$((fails + 1)); }
+# no-data heights in scattered input are skipped and counted, never a crash
+{ cat "$tmp/pts.xyz"; echo "50 40 nan"; echo "20.5 30.5 nan"; } >"$tmp/ndpts.xyz"
+expect 0 '\(2 no-data skipped\)' -- compress "$tmp/ndpts.xyz" --tiles 300
 
 if [ "$fails" -ne 0 ]; then
     echo "cli_test: $fails failures"

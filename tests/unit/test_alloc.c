@@ -104,7 +104,7 @@ static int scenario(struct vt_allocator *al, struct failing *f, int with_realloc
         double pts[2 * 200];
         for (i = 0; i < 200; i++)
             pts[2 * i] = 200 + 3 * (double)i, pts[2 * i + 1] = 300 + 2 * (double)i;
-        r = vt_samples_create(dt, 200, pts, al, &S);
+        r = vt_samples_create(dt, 200, pts, NULL, al, &S);
         CHECK(r == VT_OK || r == VT_E_NOMEM, "samples: %d", r);
         ok &= r == VT_OK;
         if (ok) {

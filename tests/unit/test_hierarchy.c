@@ -119,6 +119,8 @@ static void points_case(const char *name, size_t n, int select, int steps, uint6
         xy[2 * k] = (int32_t)(k % 50) * 20 + t_randint(&seed, 20);
         xy[2 * k + 1] = (int32_t)(k / 50) * 20 + t_randint(&seed, 20);
         z[k] = terrain(xy[2 * k] / 20.0, xy[2 * k + 1] / 20.0);
+        if (k % 13 == 5)
+            z[k] = NAN; /* no-data points: skipped, never in a tile */
     }
     vt_hierarchy_params_default(&prm);
     prm.select = select;
@@ -206,6 +208,59 @@ static void sibson_surface(int select, uint64_t seed)
     vt_sibson_destroy(sb);
     vt_delaunay_destroy(dt);
     free(xy), free(z);
+}
+
+/* Quantisation edge cases: a flat field (amplitude 0) and a step far above the
+ * amplitude must give finite, exact errors; a tile whose only error is its site's
+ * quantisation error must not end the refinement while other samples still differ. */
+static void quant_edges(void)
+{
+    static float flat[10 * 8], tiny[9] = { 0, 0, 0, 0, 0.01f, 0, 0, 0, 0.49f };
+    struct vt_hierarchy_params prm;
+    struct vt_hierarchy_info info;
+    vt_hierarchy *h;
+    size_t k;
+    int r;
+    for (k = 0; k < 80; k++)
+        flat[k] = 1003.0f;
+    vt_hierarchy_params_default(&prm);
+    prm.quant_step = 10;
+    CHECK(vt_hierarchy_create_grid(flat, 10, 8, &prm, NULL, &h) == VT_OK, "flat: create");
+    vt_hierarchy_info(h, &info);
+    CHECK(isfinite(info.rms) && fabs(info.rms - 3.0) < 1e-9 && fabs(info.linf - 3.0) < 1e-9,
+          "flat field, step 10: rms %g linf %g, expected 3", info.rms, info.linf);
+    CHECK(vt_hierarchy_verify(h) == VT_OK, "flat: %s", vt_hierarchy_errmsg(h));
+    vt_hierarchy_destroy(h);
+    prm.quant_step = 3000;
+    for (k = 0; k < 80; k++)
+        flat[k] = (float)(1000 + k);
+    CHECK(vt_hierarchy_create_grid(flat, 10, 8, &prm, NULL, &h) == VT_OK, "huge step: create");
+    vt_hierarchy_info(h, &info);
+    CHECK(isfinite(info.rms) && info.rms > 1000, "huge step: rms %g", info.rms);
+    CHECK(vt_hierarchy_verify(h) == VT_OK, "huge step: %s", vt_hierarchy_errmsg(h));
+    vt_hierarchy_destroy(h);
+    for (prm.select = 0; prm.select <= 2; prm.select++) {
+        prm.quant_step = 1;
+        CHECK(vt_hierarchy_create_grid(tiny, 3, 3, &prm, NULL, &h) == VT_OK, "tiny: create");
+        while ((r = vt_hierarchy_step(h)) == VT_OK)
+            ;
+        CHECK(r == VT_E_NOT_FOUND, "tiny: %s", vt_strerror(r));
+        for (k = 0; k < 9; k++) {
+            int32_t x, y;
+            double zz;
+            size_t j, ns;
+            uint32_t ss[9];
+            int site = 0;
+            vt_hierarchy_sites(h, ss, 9, &ns);
+            for (j = 0; j < ns; j++)
+                site |= ss[j] == k;
+            vt_hierarchy_sample(h, k, &x, &y, &zz);
+            CHECK(site || vt_hierarchy_approx(h, k) == zz,
+                  "rule %d: sample %zu still has error %g after the run", prm.select, k,
+                  zz - vt_hierarchy_approx(h, k));
+        }
+        vt_hierarchy_destroy(h);
+    }
 }
 
 static void determinism_and_report(void)
@@ -311,6 +366,7 @@ int main(void)
     sibson_surface(VT_SELECT_L2, 21);
     sibson_surface(VT_SELECT_LINF, 22);
     sibson_surface(VT_SELECT_L2SUM, 23);
+    quant_edges();
     determinism_and_report();
     return t_report("test_hierarchy");
 }

@@ -377,7 +377,7 @@ static int snap_eq(const struct snap *a, const struct snap *b)
                                     memcmp(a->w, b->w, a->nn * sizeof a->w[0]) == 0));
 }
 
-static void check_change_sets(const char *name, int grid, uint64_t seed)
+static void check_change_sets(const char *name, int grid, uint64_t seed, int outside)
 {
     const uint32_t W = 48, H = 40;
     size_t n = grid ? (size_t)W * H : 1500, i, step, total = 0;
@@ -401,14 +401,26 @@ static void check_change_sets(const char *name, int grid, uint64_t seed)
         corners[0] = 0, corners[1] = 0, corners[2] = 999, corners[3] = 0;
         corners[4] = 999, corners[5] = 999, corners[6] = 0, corners[7] = 999;
         for (i = 0; i < n; i++) {
+            valid[i] = (t_rand(&seed) % 10) != 0; /* 10% no-data */
             /* half on the integer lattice (exactly on many circumcircles), half anywhere */
             xy[2 * i] = (i % 2) ? (double)t_randint(&seed, 1000) : 999 * t_unif(&seed);
             xy[2 * i + 1] = (i % 2) ? (double)t_randint(&seed, 1000) : 999 * t_unif(&seed);
         }
     }
-    vt_delaunay_insert_batch(dt, 4, corners, NULL, NULL);
+    if (outside) { /* a small interior start: later insertions grow the hull */
+        if (grid) {
+            corners[0] = 20, corners[1] = 15, corners[2] = 26, corners[3] = 15;
+            corners[4] = 23, corners[5] = 20;
+        } else {
+            corners[0] = 450, corners[1] = 450, corners[2] = 550, corners[3] = 450;
+            corners[4] = 500, corners[5] = 540;
+        }
+        vt_delaunay_insert_batch(dt, 3, corners, NULL, NULL);
+    } else {
+        vt_delaunay_insert_batch(dt, 4, corners, NULL, NULL);
+    }
     r = grid ? vt_samples_create_grid(dt, W, H, valid, NULL, &S)
-             : vt_samples_create(dt, n, xy, NULL, &S);
+             : vt_samples_create(dt, n, xy, valid, NULL, &S);
     CHECK(r == VT_OK, "%s: samples create: %s", name, vt_strerror(r));
     vt_sibson_create(dt, NULL, &s);
     eval_all(s, S, before);
@@ -429,21 +441,33 @@ static void check_change_sets(const char *name, int grid, uint64_t seed)
         for (i = 0; i < n; i++) {
             int differs = !snap_eq(&before[i], &after[i]);
             int listed = k < nchanged && changed[k] == i;
-            if (grid && !valid[i]) {
+            if (!valid[i]) {
                 CHECK(!listed, "%s: no-data sample listed", name);
+                if (listed)
+                    k++;
                 continue;
             }
             if (listed)
                 k++;
             CHECK(differs == listed, "%s: step %zu sample %zu: value %s but %s in the change set",
                   name, step, i, differs ? "changed" : "unchanged", listed ? "" : "not");
+            if (getenv("VT_DEBUG_CS") && differs != listed) {
+                size_t q;
+                fprintf(stderr, "  inserted (%d,%d); before nn=%zu:", x, y, before[i].nn);
+                for (q = 0; before[i].nn != (size_t)-1 && q < before[i].nn; q++)
+                    fprintf(stderr, " %u:%.17g", before[i].ids[q], before[i].w[q]);
+                fprintf(stderr, "\n  after nn=%zu:", after[i].nn);
+                for (q = 0; after[i].nn != (size_t)-1 && q < after[i].nn; q++)
+                    fprintf(stderr, " %u:%.17g", after[i].ids[q], after[i].w[q]);
+                fprintf(stderr, "\n");
+            }
         }
         /* owners: brute-force nearest with the tie rule */
         for (i = 0; i < n; i++) {
             double qx, qy, best = INFINITY;
             uint32_t bi = VT_NO_SITE, v;
             size_t ns = vt_delaunay_site_count(dt);
-            if (grid && !valid[i])
+            if (!valid[i])
                 continue;
             vt_samples_position(S, i, &qx, &qy);
             for (v = 0; v < ns; v++) {
@@ -492,7 +516,9 @@ int main(void)
     check_against_reference("cocircular-plus-centre", xy, n + 1, 2000, 0, 10);
     check_diagonal_invariance();
     check_sites_hull_continuity_status();
-    check_change_sets("change-set-grid", 1, 11);
-    check_change_sets("change-set-scattered", 0, 12);
+    check_change_sets("change-set-grid", 1, 11, 0);
+    check_change_sets("change-set-scattered", 0, 12, 0);
+    check_change_sets("change-set-grid-hull-grows", 1, 13, 1);
+    check_change_sets("change-set-scattered-hull-grows", 0, 14, 1);
     return t_report("test_sibson");
 }
