@@ -23,14 +23,6 @@
 #error "predicates.c must not be compiled with -ffast-math"
 #endif
 
-/* Per-thread so that concurrent use of the library is race-free. */
-static _Thread_local struct vt__pred_stats g_stats;
-
-void vt__pred_stats_get(struct vt__pred_stats *out)
-{
-    *out = g_stats;
-}
-
 /* ---- integer incircle ------------------------------------------------------- */
 
 /* The incircle filter uses Shewchuk's static bound VT__ICC_BOUND = (10 + 96 eps) eps,
@@ -65,7 +57,6 @@ int vt__incircle_i(struct vt__pt a, struct vt__pt b, struct vt__pt c, struct vt_
         return (det > 0) - (det < 0);
     if (det > VT__ICC_BOUND * perm || -det > VT__ICC_BOUND * perm)
         return det > 0 ? 1 : -1;
-    g_stats.incircle_exact++;
     return incircle_exact128(a, b, c, d);
 }
 
@@ -88,7 +79,6 @@ int vt__incircle_sos(struct vt__pt a, struct vt__pt b, struct vt__pt c, struct v
 
     if (s != 0)
         return s;
-    g_stats.incircle_sos++;
     m = a, which = 0;
     if (vt__pt_less(m, b))
         m = b, which = 1;
@@ -212,7 +202,6 @@ int vt__orient2d_q_exact(struct vt__pt a, struct vt__pt b, double qx, double qy)
     double e[EXP_MAX], hi, lo;
     int n = 0;
 
-    g_stats.query_exact++;
     /* det = bx*(qy - ay) - by*(qx - ax) with each difference as an exact pair. */
     two_diff(qy, (double)a.y, &hi, &lo);
     n = grow_prod(e, n, bx, hi);
@@ -229,8 +218,6 @@ int vt__incircle_q_exact(struct vt__pt a, struct vt__pt b, struct vt__pt c, doub
     __int128 p, qc;
     double x1, x2, y1, y2, lsum[EXP_MAX], d[EXP_MAX], parts[3];
     int nl = 0, nd = 0, i, k;
-
-    g_stats.query_exact++;
 
     /* Translate a to the origin: incircle(a,b,c,q) = -D with
      *   D = O |q'|^2 + P q'y + Qc q'x,   O  = b'x c'y - b'y c'x,
@@ -278,7 +265,6 @@ int vt__closer_q_exact(struct vt__pt a, struct vt__pt b, double qx, double qy)
     int64_t ka, kb;
     int n = 0, k;
 
-    g_stats.query_exact++;
     /* |q-a|^2 - |q-b|^2 = (|a|^2 - |b|^2) - 2 qx (ax - bx) - 2 qy (ay - by). */
     ka = (int64_t)a.x * a.x + (int64_t)a.y * a.y;
     kb = (int64_t)b.x * b.x + (int64_t)b.y * b.y;

@@ -145,11 +145,4 @@ static inline int vt__closer_q(struct vt__pt a, struct vt__pt b, double qx, doub
     return vt__closer_q_exact(a, b, qx, qy);
 }
 
-/* Statistics of how often the exact paths ran (for benchmarks and tests only;
- * per-thread counters are not worth it, so they are approximate under threads). */
-struct vt__pred_stats {
-    unsigned long long incircle_exact, incircle_sos, query_exact;
-};
-void vt__pred_stats_get(struct vt__pred_stats *out);
-
 #endif
