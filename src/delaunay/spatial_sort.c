@@ -90,28 +90,34 @@ int vt__spatial_sort(const struct vt_allocator *al, const int32_t *xy, size_t n,
         order[i] = (uint32_t)i;
     }
 
-    /* LSD radix sort, 3 passes of 11/11/10 bits, stable. */
-    for (pass = 0; pass < 3; pass++) {
-        int sh = pass * 11;
-        uint32_t mask = pass < 2 ? 0x7FFu : 0x3FFu;
-        size_t count[2048];
-        size_t sum = 0;
-        uint32_t *tk;
-        memset(count, 0, sizeof count);
-        for (i = 0; i < n; i++)
-            count[(key[i] >> sh) & mask]++;
-        for (i = 0; i <= mask; i++) {
-            size_t c = count[i];
-            count[i] = sum;
-            sum += c;
+    /* LSD radix sort, 3 passes of 11/11/10 bits, stable; keys and indices ping-pong
+     * between the two buffers, one copy at the end. */
+    {
+        uint32_t *src = order, *dst = idx2;
+        for (pass = 0; pass < 3; pass++) {
+            int sh = pass * 11;
+            uint32_t mask = pass < 2 ? 0x7FFu : 0x3FFu;
+            size_t count[2048];
+            size_t sum = 0;
+            uint32_t *t;
+            memset(count, 0, sizeof count);
+            for (i = 0; i < n; i++)
+                count[(key[i] >> sh) & mask]++;
+            for (i = 0; i <= mask; i++) {
+                size_t c = count[i];
+                count[i] = sum;
+                sum += c;
+            }
+            for (i = 0; i < n; i++) {
+                size_t d = count[(key[i] >> sh) & mask]++;
+                key2[d] = key[i];
+                dst[d] = src[i];
+            }
+            t = key, key = key2, key2 = t;
+            t = src, src = dst, dst = t;
         }
-        for (i = 0; i < n; i++) {
-            size_t dst = count[(key[i] >> sh) & mask]++;
-            key2[dst] = key[i];
-            idx2[dst] = order[i];
-        }
-        tk = key, key = key2, key2 = tk;
-        memcpy(order, idx2, n * sizeof *order);
+        if (src != order)
+            memcpy(order, src, n * sizeof *order);
     }
     vt__free(al, key);
     vt__free(al, key2);
