@@ -142,6 +142,14 @@ VT_API double vt_hierarchy_site_value(const vt_hierarchy *h, size_t j);
 /* Position (lattice) and value of sample k; for grids k = r*w + c. */
 VT_API void vt_hierarchy_sample(const vt_hierarchy *h, size_t k, int32_t *x, int32_t *y, double *z);
 
+/* The options the hierarchy was created with (levels points to its own copy). */
+VT_API void vt_hierarchy_params_get(const vt_hierarchy *h, struct vt_hierarchy_params *out);
+
+/* Grid inputs: *w, *h the raster size and 1 returned; scattered inputs: 0, *w = *h = 0.
+ * Sample count (slots, no-data included): vt_hierarchy_sample_count. */
+VT_API int vt_hierarchy_grid_size(const vt_hierarchy *h, uint32_t *w, uint32_t *hh);
+VT_API size_t vt_hierarchy_sample_count(const vt_hierarchy *h);
+
 /* Current approximation of sample k (NaN for no-data). */
 VT_API double vt_hierarchy_approx(const vt_hierarchy *h, size_t k);
 

@@ -41,7 +41,8 @@ enum vt_status {
     VT_E_DST_TOO_SMALL = -10, /* the caller's output buffer is too small */
     VT_E_IO = -11,            /* a file could not be read or written */
     VT_E_CHECK = -12,         /* a self-check found a broken invariant */
-    VT_E_NOT_FOUND = -13      /* the requested item (site, level, ...) does not exist */
+    VT_E_NOT_FOUND = -13,     /* the requested item (site, level, ...) does not exist */
+    VT_E_TRUNCATED = -14      /* the input stream ends inside a chunk or before its end */
 };
 
 /* Static, lowercase description of a status code; never NULL, never to be freed.

@@ -18,6 +18,7 @@ const char *vt_strerror(int status)
     case VT_E_IO: return "input/output error";
     case VT_E_CHECK: return "self-check failed";
     case VT_E_NOT_FOUND: return "not found";
+    case VT_E_TRUNCATED: return "truncated stream";
     default: return "unknown status";
     }
 }

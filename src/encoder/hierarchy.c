@@ -1009,6 +1009,23 @@ double vt_hierarchy_site_value(const vt_hierarchy *h, size_t j)
     return h && j < h->nsites ? h->vals[j] : NAN;
 }
 
+void vt_hierarchy_params_get(const vt_hierarchy *h, struct vt_hierarchy_params *out)
+{
+    *out = h->prm;
+}
+
+int vt_hierarchy_grid_size(const vt_hierarchy *h, uint32_t *w, uint32_t *hh)
+{
+    *w = h->grid ? h->w : 0;
+    *hh = h->grid ? h->h : 0;
+    return h->grid;
+}
+
+size_t vt_hierarchy_sample_count(const vt_hierarchy *h)
+{
+    return h->n;
+}
+
 double vt_hierarchy_approx(const vt_hierarchy *h, size_t k)
 {
     return h->valid[k] ? h->f[k] - h->e[k] : NAN;
