@@ -7,6 +7,8 @@
 #include "voroterra/voronoi.h"
 #include "voroterra/sibson.h"
 #include "voroterra/hierarchy.h"
+#include "voroterra/stream.h"
+#include "voroterra/decoder.h"
 #include "voroterra/io.h"
 
 #endif

@@ -20,6 +20,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "voroterra/delaunay.h"
 #include "voroterra/status.h"
 #include "voroterra/stream.h"
 
@@ -83,7 +84,9 @@ VT_API const vt_delaunay *vt_decoder_triangulation(const vt_decoder *d);
  *  - eval_raster: a w x h raster spanning the same extent (grids: the grid's corners;
  *    scattered: the lattice bounding box), row 0 = north; points outside the sites'
  *    hull get NaN (counted in *noutside, may be NULL);
- *  - eval_points: at xy[2n] in input coordinates; outside points NaN, counted.
+ *  - eval_points: at xy[2n] in input coordinates; outside points NaN, counted.  A
+ *    point within 10^-6 lattice steps of a lattice point is evaluated at it (that is
+ *    where the encoder measured a sample given in decimal coordinates).
  * @return VT_OK, VT_E_NOT_FOUND (no level decoded), VT_E_INVALID (eval_samples on a
  *         scattered stream, sizes), VT_E_NOMEM, VT_E_NONFINITE / VT_E_RANGE (a point).
  */

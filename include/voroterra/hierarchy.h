@@ -150,7 +150,12 @@ VT_API void vt_hierarchy_params_get(const vt_hierarchy *h, struct vt_hierarchy_p
 VT_API int vt_hierarchy_grid_size(const vt_hierarchy *h, uint32_t *w, uint32_t *hh);
 VT_API size_t vt_hierarchy_sample_count(const vt_hierarchy *h);
 
-/* Current approximation of sample k (NaN for no-data). */
+/* Current error of sample k: f_k - (Sibson interpolant at sample k), exactly as
+ * measured (a decoder of the stream computes the same double); NaN for no-data. */
+VT_API double vt_hierarchy_error(const vt_hierarchy *h, size_t k);
+
+/* Current approximation of sample k, f_k - error_k (NaN for no-data): within one
+ * rounding of the interpolated value; compare errors for bit-exact checks. */
 VT_API double vt_hierarchy_approx(const vt_hierarchy *h, size_t k);
 
 /* The current tiles: per site its sample count, residual (RMS over its samples) and

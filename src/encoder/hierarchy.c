@@ -1026,6 +1026,11 @@ size_t vt_hierarchy_sample_count(const vt_hierarchy *h)
     return h->n;
 }
 
+double vt_hierarchy_error(const vt_hierarchy *h, size_t k)
+{
+    return h->valid[k] ? h->e[k] : NAN;
+}
+
 double vt_hierarchy_approx(const vt_hierarchy *h, size_t k)
 {
     return h->valid[k] ? h->f[k] - h->e[k] : NAN;

@@ -1,6 +1,7 @@
 /* rangecoder.c - adaptive binary range coder (see rangecoder.h). */
 #include "stream/rangecoder.h"
 
+#include <math.h>
 #include <string.h>
 
 #define TOP (1u << 24)
@@ -79,6 +80,26 @@ void vt__rc_put_raw(struct vt__rc_enc *e, uint32_t value, int nbits)
             shift_low(e);
         }
     }
+}
+
+void vt__rc_put_fixed(struct vt__rc_enc *e, uint32_t p0, int bit)
+{
+    uint32_t bound = (e->range >> VT__RC_PROB_BITS) * p0;
+    if (!bit) {
+        e->range = bound;
+    } else {
+        e->low += bound;
+        e->range -= bound;
+    }
+    while (e->range < TOP) {
+        e->range <<= 8;
+        shift_low(e);
+    }
+}
+
+double vt__rc_enc_bits(const struct vt__rc_enc *e)
+{
+    return 8.0 * (double)(e->len + e->pending) + 32.0 - log2((double)e->range);
 }
 
 void vt__rc_put_uint(struct vt__rc_enc *e, struct vt__rc_uint_model *m, uint32_t n)
@@ -175,6 +196,25 @@ uint32_t vt__rc_get_raw(struct vt__rc_dec *d, int nbits)
         }
     }
     return v;
+}
+
+int vt__rc_get_fixed(struct vt__rc_dec *d, uint32_t p0)
+{
+    uint32_t bound = (d->range >> VT__RC_PROB_BITS) * p0;
+    int bit;
+    if (d->code < bound) {
+        d->range = bound;
+        bit = 0;
+    } else {
+        d->code -= bound;
+        d->range -= bound;
+        bit = 1;
+    }
+    while (d->range < TOP) {
+        d->range <<= 8;
+        d->code = (d->code << 8) | in_byte(d);
+    }
+    return bit;
 }
 
 uint32_t vt__rc_get_uint(struct vt__rc_dec *d, struct vt__rc_uint_model *m)

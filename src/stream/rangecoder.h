@@ -49,6 +49,12 @@ struct vt__rc_enc {
 void vt__rc_enc_init(struct vt__rc_enc *e, const struct vt_allocator *al);
 void vt__rc_put_bit(struct vt__rc_enc *e, vt__prob *p, int bit);
 void vt__rc_put_raw(struct vt__rc_enc *e, uint32_t value, int nbits); /* p = 1/2 each */
+/* A bit with a fixed probability p0 = P(bit = 0) in [1, 2^12 - 1] / 2^12 (no adaptation):
+ * for decisions whose odds the coder can compute, e.g. from cell counts. */
+void vt__rc_put_fixed(struct vt__rc_enc *e, uint32_t p0, int bit);
+/* Information written so far, in bits (8 per output byte plus what the range still
+ * holds, up to a constant): differences measure what a stretch of decisions cost. */
+double vt__rc_enc_bits(const struct vt__rc_enc *e);
 void vt__rc_put_uint(struct vt__rc_enc *e, struct vt__rc_uint_model *m, uint32_t n);
 void vt__rc_put_sint(struct vt__rc_enc *e, struct vt__rc_uint_model *m, int32_t v);
 /* Flush; returns VT_OK or VT_E_NOMEM.  The bytes stay in e->buf[0..e->len) and belong
@@ -65,6 +71,7 @@ struct vt__rc_dec {
 void vt__rc_dec_init(struct vt__rc_dec *d, const uint8_t *src, size_t len);
 int vt__rc_get_bit(struct vt__rc_dec *d, vt__prob *p);
 uint32_t vt__rc_get_raw(struct vt__rc_dec *d, int nbits);
+int vt__rc_get_fixed(struct vt__rc_dec *d, uint32_t p0);
 /* Decoded values are bounded by construction; on corrupt input they are arbitrary
  * but never out of range (lengths beyond 33 set overrun). */
 uint32_t vt__rc_get_uint(struct vt__rc_dec *d, struct vt__rc_uint_model *m);
