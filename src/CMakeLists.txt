@@ -14,6 +14,10 @@ add_library(voroterra
   encoder/report.c
   encoder/pool.c
   stream/rangecoder.c
+  stream/format.c
+  stream/level.c
+  stream/encode.c
+  stream/decoder.c
   io/io.c
 )
 add_library(voroterra::voroterra ALIAS voroterra)
