@@ -2,7 +2,12 @@
 #ifndef VT_CLI_H
 #define VT_CLI_H
 
+#include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
+
+#include "voroterra/decoder.h"
+#include "voroterra/hierarchy.h"
 
 /* Exit codes of every command. */
 enum { VT_EXIT_OK = 0, VT_EXIT_USAGE = 1, VT_EXIT_DATA = 2 };
@@ -17,8 +22,97 @@ int vt_cli_parse_size(const char *s, unsigned long long lo, unsigned long long h
 /* Parse "WxH" with both in [1, hi]; returns 0 on success. */
 int vt_cli_parse_wxh(const char *s, unsigned long hi, unsigned long *w, unsigned long *h);
 
+/* ---- cli_util.c ---------------------------------------------------------------- */
+
+/* 1 when s ends with suf. */
+int vt_cli_ends_with(const char *s, const char *suf);
+
+/* A growing text/byte buffer.  Start from { NULL, 0, 0 }; p is NUL-terminated whenever
+ * it is non-NULL; free with vt_cli_buf_free. */
+struct vt_cli_buf {
+    char *p;
+    size_t len, cap;
+};
+/* Append printf-formatted text / raw bytes.  @return 0, or -1 when out of memory (the
+ * buffer keeps what it had). */
+int vt_cli_buf_printf(struct vt_cli_buf *b, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
+int vt_cli_buf_append(struct vt_cli_buf *b, const void *data, size_t len);
+void vt_cli_buf_free(struct vt_cli_buf *b);
+
+/*
+ * Read a whole file ("-" = stdin) into *data (malloc'd, NUL-terminated, free()), *len
+ * its size.  @return VT_OK, VT_E_IO or VT_E_NOMEM, with "PATH: problem" in err[errcap].
+ */
+int vt_cli_read_file(const char *path, uint8_t **data, size_t *len, char *err, size_t errcap);
+
+/* v as the shortest of %.15g, %.16g, %.17g that reads back to the same double; with
+ * decimals in [0, 12], exactly that many digits after the point (positions on a
+ * decimal lattice); non-finite values print as nan, inf, -inf.  buf[cap >= 32]. */
+void vt_cli_format_double(char *buf, size_t cap, double v, int decimals);
+
+/* Append "x y z\n": x and y with vt_cli_format_double(decimals), z with the shortest
+ * round trip.  @return 0 or -1 (out of memory). */
+int vt_cli_buf_xyz(struct vt_cli_buf *b, double x, double y, double z, int decimals);
+
+/* Append s as a JSON string literal (quoted, escaped).  @return 0 or -1. */
+int vt_cli_buf_json_string(struct vt_cli_buf *b, const char *s);
+
+/*
+ * One row of the per-level table that `compress` and `report` print.  From it:
+ *   bits/sample = 8 * bytes / samples   (3 decimals; "-" / null when samples = 0)
+ *   ratio       = 2 * samples / bytes   (1 decimal; against a 16-bit raw DEM, as in the
+ *                                        paper; "-" / null when bytes = 0)
+ * bytes is the stream prefix needed to decode the level (its end offset).
+ */
+struct vt_cli_level_row {
+    size_t tiles;
+    double linf_pct, l2_pct; /* percent of the amplitude, printed with 4 decimals */
+    uint64_t bytes;
+    uint64_t samples;
+};
+
+/*
+ * Append the table of rows[n] to *out:
+ *   VT_REPORT_MD    | tiles | E∞ % | E₂ % | bytes | bits/sample | ratio |  (+ alignment row)
+ *   VT_REPORT_CSV   tiles,linf_pct,l2_pct,bytes,bits_per_sample,ratio
+ *   VT_REPORT_JSON  {"levels":[{"tiles":..,"linf_pct":..,"l2_pct":..,"bytes":..,
+ *                   "bits_per_sample":..,"ratio":..},...]}
+ * Every format ends with a newline.  Percentages always use %.4f, so two tables of the
+ * same stream compare equal as text.
+ * @return 0, or -1 (out of memory, or an unknown fmt).
+ */
+int vt_cli_level_table(enum vt_report_format fmt, size_t n, const struct vt_cli_level_row *rows,
+                       struct vt_cli_buf *out);
+
+/* The report format a path asks for: .csv, .json, else (.md or "-") Markdown. */
+enum vt_report_format vt_cli_report_format(const char *path);
+
+/* 1 when path is "-" or ends with .md, .csv or .json. */
+int vt_cli_report_path_ok(const char *path);
+
+/* Bytes per vt_decoder_feed call: the stream reaches the decoder in pieces, as it would
+ * from a pipe, which keeps the incremental path exercised. */
+#define VT_CLI_FEED_CHUNK ((size_t)65536)
+
+/*
+ * Feed data[len] to d in VT_CLI_FEED_CHUNK pieces (stopping early at the first failure
+ * or once *stop becomes non-zero; stop may be NULL), then vt_decoder_finish.
+ * @return the first failing feed status, else vt_decoder_finish's status.
+ */
+int vt_cli_decode_bytes(vt_decoder *d, const uint8_t *data, size_t len, const int *stop);
+
+/* The decoder's one-line description of its state, or vt_strerror(status) if empty. */
+const char *vt_cli_decoder_problem(const vt_decoder *d, int status);
+
+/* "levels 0..4 of 0..8 are complete" and the like, for `done` of `total` levels. */
+void vt_cli_levels_text(char *buf, size_t cap, size_t done, size_t total);
+
 int vt_cmd_triangulate(int argc, char **argv);
 int vt_cmd_demo(int argc, char **argv);
 int vt_cmd_compress(int argc, char **argv);
+int vt_cmd_decode(int argc, char **argv);
+int vt_cmd_info(int argc, char **argv);
+int vt_cmd_report(int argc, char **argv);
 
 #endif

@@ -61,7 +61,13 @@ static void usage(FILE *f)
                "commands:\n"
                "  compress      build the Voronoi hierarchy of a height field and report the\n"
                "                error per level (the paper's Crater Lake table)\n"
+               "  decode        decode a progressive stream (.vtz) to a chosen level: float32\n"
+               "                grid + json sidecar, or x y z text; optionally its sites\n"
                "  demo          triangulate the embedded default terrain and print statistics\n"
+               "  info          print a stream's header and level table, and how many levels\n"
+               "                are complete\n"
+               "  report        recompute a stream's error table per level against the\n"
+               "                original input (tiles, errors, bytes, bits/sample, ratio)\n"
                "  triangulate   build a Delaunay triangulation of a generated point set,\n"
                "                self-check it and print statistics\n"
                "  help          this text\n"
@@ -89,6 +95,12 @@ int main(int argc, char **argv)
         return vt_cmd_triangulate(argc - 1, argv + 1);
     if (!strcmp(cmd, "compress"))
         return vt_cmd_compress(argc - 1, argv + 1);
+    if (!strcmp(cmd, "decode"))
+        return vt_cmd_decode(argc - 1, argv + 1);
+    if (!strcmp(cmd, "info"))
+        return vt_cmd_info(argc - 1, argv + 1);
+    if (!strcmp(cmd, "report"))
+        return vt_cmd_report(argc - 1, argv + 1);
     if (!strcmp(cmd, "demo"))
         return vt_cmd_demo(argc - 1, argv + 1);
     vt_cli_fail(VT_EXIT_USAGE, NULL, "unknown command '%s'", cmd);
