@@ -47,29 +47,30 @@ struct vt_stream_geometry {
 /* Everything the header records, as the decoder reads it back. */
 struct vt_stream_info {
     unsigned version_major, version_minor;
-    int kind;              /* enum vt_stream_kind */
+    int kind;               /* enum vt_stream_kind */
     uint32_t width, height; /* grids: the raster; scattered: 0 */
-    int32_t bbox[4];       /* lattice bounding box xmin, ymin, xmax, ymax of the samples */
+    int32_t bbox[4];        /* lattice bounding box xmin, ymin, xmax, ymax of the samples */
     struct vt_stream_geometry geo;
-    uint64_t samples;      /* valid samples the encoder measured */
-    uint64_t nodata;       /* skipped no-data samples (grids: the mask chunk) */
+    uint64_t samples; /* valid samples the encoder measured */
+    uint64_t nodata;  /* skipped no-data samples (grids: the mask chunk) */
     double zmin, zmax, amplitude;
     double quant; /* value step q: heights are integers k with z^ = k * q */
     int select;   /* enum vt_select of the encoder */
     uint64_t max_tiles;
     double max_rms_pct, max_err_pct; /* the encoder's stop options (0 = off) */
-    size_t georef_len; /* bytes of the georeference record (0 until the I/O issue) */
+    size_t georef_len;               /* bytes of the georeference record (0 until the I/O issue) */
     size_t nlevels;
     size_t header_bytes; /* magic + header chunk + mask chunk */
 };
 
 /* A level as the header's level table records it. */
 struct vt_stream_level {
-    size_t tiles;             /* sites in this level (cumulative) */
-    double linf_pct, l2_pct;  /* the encoder's errors at this level, percent of amplitude */
-    double linf, rms;         /* the same in data units */
-    uint64_t chunk_bytes;     /* bytes of this level's chunk */
-    uint64_t end_offset;      /* stream bytes up to the end of this level's chunk: the
+    size_t tiles;            /* sites in this level (cumulative) */
+    double linf, rms;        /* the encoder's errors at this level in data units (stored
+                                 as float32: informative; `report --against` recomputes) */
+    double linf_pct, l2_pct; /* the same in percent of the amplitude */
+    uint64_t chunk_bytes;    /* bytes of this level's chunk */
+    uint64_t end_offset;     /* stream bytes up to the end of this level's chunk: the
                                  prefix needed to decode it */
 };
 
@@ -78,6 +79,9 @@ struct vt_stream_level {
 struct vt_stream_level_stats {
     size_t new_sites;
     double position_bits, value_bits;
+    uint64_t chunk_bytes; /* the level's chunk, framing included */
+    uint64_t end_offset;  /* stream bytes needed to decode the level (header, mask and
+                             chunks 0..k) */
 };
 
 /*
@@ -89,7 +93,7 @@ struct vt_stream_level_stats {
  * The emission runs the decoder's own level code (same triangulation, same arithmetic),
  * and checks that every site's decoded height equals the hierarchy's.
  * @return VT_OK, VT_E_INVALID (not run, quant_step 0, a level below L0), VT_E_RANGE
- *         (a height beyond 2^52 steps), VT_E_NOMEM, VT_E_CHECK.
+ *         (a height 2^30 or more steps from 0), VT_E_NOMEM, VT_E_CHECK.
  */
 VT_API int vt_stream_encode(const vt_hierarchy *h, const struct vt_stream_geometry *geo,
                             const struct vt_allocator *alloc, uint8_t **out, size_t *len,
@@ -100,7 +104,7 @@ VT_API int vt_stream_encode(const vt_hierarchy *h, const struct vt_stream_geomet
  * amplitude A: the data's own step s when every value is a multiple of a power of ten
  * s >= A/1000 (then quantisation is lossless), else the largest 1-2-5 number
  * <= A/1000, so quantisation adds at most 0.05 % of the amplitude.  A flat field
- * (A = 0) gets its own power-of-ten step if it has one <= 1, else 2^-20 max(1, |z|).
+ * (A = 0) gets its own power-of-ten step if it has one >= 1, else 2^-20 max(1, |z|).
  * 0 when no value is finite.
  */
 VT_API double vt_stream_default_quant(const float *zf, const double *zd, size_t n);

@@ -1,7 +1,7 @@
 /*
  * cmd_compress.c - `voroterra compress`: build the Voronoi hierarchy of a height
- * field and print the paper's error table per level.  (The progressive stream,
- * `-o OUT.vtz`, comes with the stream module.)
+ * field, write it as a progressive level stream (-o OUT.vtz) and print the paper's
+ * error table per level with the stream's size.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
@@ -14,6 +14,7 @@
 #include "cli/cli.h"
 #include "voroterra.h"
 #include "voroterra/io.h"
+#include "voroterra/stream.h"
 
 static double now(void)
 {
@@ -25,33 +26,43 @@ static double now(void)
 static void compress_usage(FILE *f)
 {
     fprintf(f,
-            "usage: voroterra compress INPUT [options]\n"
+            "usage: voroterra compress INPUT [-o OUT.vtz] [options]\n"
             "\n"
             "Build the Voronoi hierarchy (adaptive clustering with Sibson interpolation) of a\n"
-            "height field and print, per level, the table of the paper:\n"
-            "  Voronoi tiles | Error (p=inf) [%%] | Error (p=2) [%%]   (percent of amplitude)\n"
+            "height field, write it as a progressive level stream, and print per level:\n"
+            "  tiles | E∞ %% | E₂ %% | bytes | bits/sample | ratio\n"
+            "E∞, E₂: max and RMS error of the decoded reconstruction against the input, in\n"
+            "percent of the amplitude (the paper's Error p=inf, p=2); bytes: the stream prefix\n"
+            "that decodes the level; ratio: 16-bit raw size (2 bytes per sample) / bytes.\n"
+            "Without -o the table is computed the same way (the stream is made, not kept).\n"
             "\n"
             "INPUT:  NAME.f32 with NAME.json (the ../shared/data layout), NAME.f32 with\n"
             "        --size WxH, or NAME.xyz text ('x y z' per line, scattered points).\n"
             "        NaN heights are no-data: skipped and counted.\n"
             "\n"
+            "  -o OUT.vtz         the stream ('-' = stdout)\n"
             "  --size WxH         grid size of a bare .f32 (overrides any .json)\n"
             "  --tiles N          stop at N tiles (sites)\n"
             "  --rms E[%%]         stop when E2 <= E percent of the amplitude\n"
             "  --max-error E[%%]   stop when Einf <= E percent of the amplitude\n"
-            "                     (no stop option: refine until every error is zero)\n"
+            "                     (no stop option: stop when every error is <= Q/2, where\n"
+            "                     rounding to the step Q gives the quantised input back)\n"
             "  --levels LIST|auto tile counts of the reported levels, e.g. 100,200,500;\n"
             "                     auto = 100,200,300,400,500,1000,2000,4000,... (default)\n"
             "  --select l2|linf|l2sum  refinement rule: l2 = the paper's (tile with the largest\n"
             "                     mean squared error, default), linf = the largest error\n"
             "                     anywhere (greedy insertion), l2sum = the tile with the\n"
             "                     largest total squared error (lowest E2 per tile count)\n"
-            "  --report -|FILE.md|FILE.csv|FILE.json  where the table goes (default: stdout, md)\n"
+            "  --report -|FILE.md|FILE.csv|FILE.json  where the table goes (default: stdout, md;\n"
+            "                     stderr when -o is -)\n"
             "  --sites FILE.xyz   write the final level's sites as 'x y z' in input coordinates\n"
             "                     (z: the height each site carries, quantised with --quant)\n"
-            "  --quant Q[%%]       sites carry heights rounded to multiples of Q (data units,\n"
-            "                     or percent of the amplitude with %%), as the quantised stream\n"
-            "                     will; errors stay measured against the input (default: exact)\n"
+            "  --quant Q[%%]       heights are coded as multiples of Q (data units, or percent\n"
+            "                     of the amplitude with %%); errors are measured against the\n"
+            "                     input, so they include it.  Default: the data's own step\n"
+            "                     when it is a power of ten >= amplitude/1000 (lossless),\n"
+            "                     else the largest 1-2-5 number <= amplitude/1000 (adds at\n"
+            "                     most 0.05 %% of the amplitude)\n"
             "  --threads N        threads for the Sibson re-evaluations, 1..16 (default: one\n"
             "                     per CPU); the output does not depend on it\n"
             "  --quiet            no summary line on stderr\n");
@@ -114,48 +125,6 @@ bad:
     return -1;
 }
 
-/* Shortest decimal that reads back to the same double; with decimals >= 0, exactly
- * that many digits after the point (positions of a decimal lattice). */
-static void fmt_num(char *buf, size_t cap, double v, int decimals)
-{
-    int prec;
-    if (decimals >= 0 && decimals <= 12) {
-        snprintf(buf, cap, "%.*f", decimals, v);
-        return;
-    }
-    for (prec = 15; prec <= 17; prec++) {
-        snprintf(buf, cap, "%.*g", prec, v);
-        if (strtod(buf, NULL) == v)
-            return;
-    }
-}
-
-struct buf {
-    char *p;
-    size_t len, cap;
-};
-
-static int buf_line(struct buf *b, double x, double y, double z, int decimals)
-{
-    char sx[64], sy[64], sz[32];
-    size_t need;
-    fmt_num(sx, sizeof sx, x, decimals), fmt_num(sy, sizeof sy, y, decimals);
-    fmt_num(sz, sizeof sz, z, -1);
-    need = strlen(sx) + strlen(sy) + strlen(sz) + 4;
-    if (b->len + need > b->cap) {
-        size_t nc = b->cap ? 2 * b->cap : 1 << 16;
-        char *np;
-        while (nc < b->len + need)
-            nc *= 2;
-        np = realloc(b->p, nc);
-        if (!np)
-            return -1;
-        b->p = np, b->cap = nc;
-    }
-    b->len += (size_t)snprintf(b->p + b->len, b->cap - b->len, "%s %s %s\n", sx, sy, sz);
-    return 0;
-}
-
 static int progress_cb(void *opaque, size_t tiles, double l2)
 {
     (void)opaque;
@@ -163,14 +132,11 @@ static int progress_cb(void *opaque, size_t tiles, double l2)
     return 0;
 }
 
-/* The quantisation step in data units: absolute, or a percentage of the amplitude of
- * the finite values (of zd or zf). */
-static double quant_step(double q, int pct, const double *zd, const float *zf, size_t n)
+/* Amplitude of the finite values of zd or zf (0 if fewer than two distinct). */
+static double amplitude(const double *zd, const float *zf, size_t n)
 {
     double lo = INFINITY, hi = -INFINITY;
     size_t i;
-    if (!pct || q <= 0)
-        return q;
     for (i = 0; i < n; i++) {
         double v = zd ? zd[i] : (double)zf[i];
         if (!isfinite(v))
@@ -178,18 +144,30 @@ static double quant_step(double q, int pct, const double *zd, const float *zf, s
         lo = v < lo ? v : lo;
         hi = v > hi ? v : hi;
     }
-    return hi > lo ? q / 100.0 * (hi - lo) : 0.0;
+    return hi > lo ? hi - lo : 0.0;
 }
 
-static int ends_with(const char *s, const char *suf)
+/* The value step in data units: --quant Q (absolute, or percent of the amplitude), or
+ * the stream's default.  With no stop option, also the default stop: every error within
+ * half a step. */
+static int set_quant(struct vt_hierarchy_params *prm, double q, int pct, int stop_given,
+                     const double *zd, const float *zf, size_t n)
 {
-    size_t a = strlen(s), b = strlen(suf);
-    return a >= b && !strcmp(s + a - b, suf);
+    double amp = amplitude(zd, zf, n);
+    if (q > 0)
+        prm->quant_step = pct ? q / 100.0 * amp : q;
+    else
+        prm->quant_step = vt_stream_default_quant(zf, zd, n);
+    if (!(prm->quant_step > 0))
+        return -1;
+    if (!stop_given && amp > 0)
+        prm->max_err_pct = fmin(100.0, 50.0 * prm->quant_step / amp);
+    return 0;
 }
 
 int vt_cmd_compress(int argc, char **argv)
 {
-    const char *cmd = "compress", *input = NULL, *report = "-", *sites = NULL;
+    const char *cmd = "compress", *input = NULL, *report = "-", *sites = NULL, *output = NULL;
     unsigned long w = 0, hh = 0;
     struct vt_hierarchy_params prm;
     size_t *levels = NULL, nlevels = 0;
@@ -203,9 +181,12 @@ int vt_cmd_compress(int argc, char **argv)
     uint8_t *keep = NULL;
     size_t merged = 0, bad = 0, nodata_pts = 0;
     vt_hierarchy *h = NULL;
-    double t0, t1, quant = 0;
-    int quant_pct = 0;
+    double t0, quant = 0;
+    int quant_pct = 0, stop_given = 0;
     char *rep = NULL;
+    uint8_t *stream = NULL;
+    size_t slen = 0;
+    struct vt_stream_level_stats *stats = NULL;
 
     memset(&g, 0, sizeof g);
     memset(&pts, 0, sizeof pts);
@@ -216,6 +197,11 @@ int vt_cmd_compress(int argc, char **argv)
             compress_usage(stdout);
             free(levels);
             return VT_EXIT_OK;
+        } else if (!strcmp(o, "-o") || !strcmp(o, "--output")) {
+            if (!v)
+                return vt_cli_fail(VT_EXIT_USAGE, cmd, "-o needs a file name (or -)");
+            output = v;
+            a++;
         } else if (!strcmp(o, "--size")) {
             if (vt_cli_parse_wxh(v, VT_COORD_MAX, &w, &hh))
                 return vt_cli_fail(VT_EXIT_USAGE, cmd, "--size needs WxH, e.g. 336x459");
@@ -225,15 +211,18 @@ int vt_cmd_compress(int argc, char **argv)
             if (vt_cli_parse_size(v, 3, UINT32_MAX, &n))
                 return vt_cli_fail(VT_EXIT_USAGE, cmd, "--tiles needs a count >= 3");
             prm.max_tiles = (size_t)n;
+            stop_given = 1;
             a++;
         } else if (!strcmp(o, "--rms")) {
             if (parse_pct(v, &prm.max_rms_pct))
                 return vt_cli_fail(VT_EXIT_USAGE, cmd, "--rms needs a percentage in (0, 100]");
+            stop_given = 1;
             a++;
         } else if (!strcmp(o, "--max-error")) {
             if (parse_pct(v, &prm.max_err_pct))
                 return vt_cli_fail(VT_EXIT_USAGE, cmd,
                                    "--max-error needs a percentage in (0, 100]");
+            stop_given = 1;
             a++;
         } else if (!strcmp(o, "--levels")) {
             free(levels);
@@ -252,8 +241,8 @@ int vt_cmd_compress(int argc, char **argv)
                 return vt_cli_fail(VT_EXIT_USAGE, cmd, "--select needs l2, linf or l2sum");
             a++;
         } else if (!strcmp(o, "--report")) {
-            if (!v || (strcmp(v, "-") && !ends_with(v, ".md") && !ends_with(v, ".csv") &&
-                       !ends_with(v, ".json")))
+            if (!v || (strcmp(v, "-") && !vt_cli_ends_with(v, ".md") &&
+                       !vt_cli_ends_with(v, ".csv") && !vt_cli_ends_with(v, ".json")))
                 return vt_cli_fail(VT_EXIT_USAGE, cmd,
                                    "--report needs -, FILE.md, FILE.csv or FILE.json");
             report = v;
@@ -298,8 +287,8 @@ int vt_cmd_compress(int argc, char **argv)
         return VT_EXIT_USAGE;
     }
     prm.levels = levels, prm.nlevels = nlevels;
-    scattered = ends_with(input, ".xyz");
-    if (!scattered && !ends_with(input, ".f32")) {
+    scattered = vt_cli_ends_with(input, ".xyz");
+    if (!scattered && !vt_cli_ends_with(input, ".f32")) {
         free(levels);
         return vt_cli_fail(VT_EXIT_USAGE, cmd, "%s: unknown input format (want .f32 or .xyz)",
                            input);
@@ -352,14 +341,23 @@ int vt_cmd_compress(int argc, char **argv)
                     "voroterra compress: %s: merged %zu point(s) that share a lattice position "
                     "(step %g) with an earlier point; the earlier one is kept\n",
                     input, merged, lat.step);
-        prm.quant_step = quant_step(quant, quant_pct, z, NULL, k);
+        if (set_quant(&prm, quant, quant_pct, stop_given, z, NULL, k)) {
+            code = vt_cli_fail(VT_EXIT_DATA, cmd, "%s: no usable value step", input);
+            goto out;
+        }
         r = vt_hierarchy_create_points(k, xy, z, &prm, NULL, &h, &bad);
     } else {
         if ((r = vt_io_read_f32(input, (uint32_t)w, (uint32_t)hh, &g, err, sizeof err)) != VT_OK) {
             code = vt_cli_fail(r == VT_E_INVALID ? VT_EXIT_USAGE : VT_EXIT_DATA, cmd, "%s", err);
             goto out;
         }
-        prm.quant_step = quant_step(quant, quant_pct, NULL, g.z, (size_t)g.w * g.h);
+        if (set_quant(&prm, quant, quant_pct, stop_given, NULL, g.z, (size_t)g.w * g.h)) {
+            code =
+                vt_cli_fail(VT_EXIT_DATA, cmd, "%s: %s (%zu of %zu samples are valid, %zu no-data)",
+                            input, vt_strerror(VT_E_DEGENERATE), (size_t)g.w * g.h - g.nodata,
+                            (size_t)g.w * g.h, g.nodata);
+            goto out;
+        }
         r = vt_hierarchy_create_grid(g.z, g.w, g.h, &prm, NULL, &h);
     }
     if (r != VT_OK) {
@@ -383,31 +381,81 @@ int vt_cmd_compress(int argc, char **argv)
                            vt_hierarchy_errmsg(h));
         goto out;
     }
-    t1 = now();
-
-    /* outputs: the report and the sites, made in memory, then written together (all
-     * temporaries first, renamed only when every one is complete) */
+    /* the stream: always made, so the table's sizes are real; kept with -o */
     {
-        enum vt_report_format fmt = ends_with(report, ".csv")    ? VT_REPORT_CSV
-                                    : ends_with(report, ".json") ? VT_REPORT_JSON
-                                                                 : VT_REPORT_MD;
-        struct buf b = { NULL, 0, 0 };
-        const char *paths[2];
-        const void *data[2];
-        size_t lens[2], len, nout = 1;
-        vt_hierarchy_report(h, fmt, NULL, 0, &len);
-        rep = malloc(len + 1);
-        if (!rep || vt_hierarchy_report(h, fmt, rep, len + 1, &len) != VT_OK) {
+        struct vt_stream_geometry geo;
+        const char *base = strrchr(input, '/');
+        size_t nb;
+        memset(&geo, 0, sizeof geo);
+        if (scattered) {
+            geo.x0 = lat.x0, geo.y0 = lat.y0, geo.dx = geo.dy = lat.step;
+            geo.decimals = lat.decimals;
+        } else {
+            geo.x0 = g.x0, geo.y0 = g.y0, geo.dx = g.dx, geo.dy = g.dy, geo.decimals = -100;
+        }
+        base = base ? base + 1 : input;
+        nb = strcspn(base, ".");
+        if (!scattered && g.name[0])
+            snprintf(geo.name, sizeof geo.name, "%s", g.name);
+        else
+            snprintf(geo.name, sizeof geo.name, "%.*s", (int)(nb < 63 ? nb : 63), base);
+        stats = calloc(vt_hierarchy_level_count(h) + 1, sizeof *stats);
+        if (!stats) {
             code = vt_cli_fail(VT_EXIT_DATA, cmd, "out of memory");
             goto out;
         }
-        paths[0] = report, data[0] = rep, lens[0] = len;
+        r = vt_stream_encode(h, &geo, NULL, &stream, &slen, stats);
+        if (r != VT_OK) {
+            code = vt_cli_fail(
+                VT_EXIT_DATA, cmd, "%s: cannot encode the stream: %s%s", input, vt_strerror(r),
+                r == VT_E_RANGE ? " (heights too many steps from 0: raise --quant)" : "");
+            goto out;
+        }
+    }
+
+    /* outputs: stream, report and sites, made in memory, then written together (all
+     * temporaries first, renamed only when every one is complete) */
+    {
+        enum vt_report_format fmt = vt_cli_report_format(report);
+        struct vt_cli_buf tab = { NULL, 0, 0 }, b = { NULL, 0, 0 };
+        struct vt_hierarchy_info info;
+        struct vt_cli_level_row *rows;
+        const char *paths[3];
+        const void *data[3];
+        size_t lens[3], nout = 0, nl = vt_hierarchy_level_count(h), i;
+        int report_to_stderr = output && !strcmp(output, "-") && !strcmp(report, "-");
+        vt_hierarchy_info(h, &info);
+        rows = calloc(nl ? nl : 1, sizeof *rows);
+        if (!rows) {
+            code = vt_cli_fail(VT_EXIT_DATA, cmd, "out of memory");
+            goto out;
+        }
+        for (i = 0; i < nl; i++) {
+            struct vt_level lv;
+            vt_hierarchy_level(h, i, &lv);
+            rows[i].tiles = lv.tiles;
+            rows[i].linf_pct = lv.linf_pct, rows[i].l2_pct = lv.l2_pct;
+            rows[i].bytes = stats[i].end_offset;
+            rows[i].samples = info.samples;
+        }
+        r = vt_cli_level_table(fmt, nl, rows, &tab);
+        free(rows);
+        if (r) {
+            vt_cli_buf_free(&tab);
+            code = vt_cli_fail(VT_EXIT_DATA, cmd, "out of memory");
+            goto out;
+        }
+        if (output)
+            paths[nout] = output, data[nout] = stream, lens[nout++] = slen;
+        if (!report_to_stderr)
+            paths[nout] = report, data[nout] = tab.p, lens[nout++] = tab.len;
         if (sites) {
-            size_t ns, i;
+            size_t ns;
             uint32_t *ss;
             vt_hierarchy_sites(h, NULL, 0, &ns);
             ss = malloc(ns * sizeof *ss + 1);
             if (!ss) {
+                vt_cli_buf_free(&tab);
                 code = vt_cli_fail(VT_EXIT_DATA, cmd, "out of memory");
                 goto out;
             }
@@ -421,17 +469,20 @@ int vt_cmd_compress(int argc, char **argv)
                     px = lat.x0 + (double)x * lat.step, py = lat.y0 + (double)y * lat.step;
                 else
                     px = g.x0 + (double)x * g.dx, py = g.y0 - (double)y * g.dy;
-                if (buf_line(&b, px, py, zz, scattered ? lat.decimals : -1)) {
-                    free(ss), free(b.p);
+                if (vt_cli_buf_xyz(&b, px, py, zz, scattered ? lat.decimals : -1)) {
+                    free(ss), vt_cli_buf_free(&b), vt_cli_buf_free(&tab);
                     code = vt_cli_fail(VT_EXIT_DATA, cmd, "out of memory");
                     goto out;
                 }
             }
             free(ss);
-            paths[1] = sites, data[1] = b.p ? b.p : "", lens[1] = b.len, nout = 2;
+            paths[nout] = sites, data[nout] = b.p ? b.p : "", lens[nout++] = b.len;
         }
         r = vt_io_write_atomic_n(nout, paths, data, lens, err, sizeof err);
-        free(b.p);
+        if (r == VT_OK && report_to_stderr)
+            fwrite(tab.p, 1, tab.len, stderr);
+        vt_cli_buf_free(&b);
+        vt_cli_buf_free(&tab);
         if (r != VT_OK) {
             code = vt_cli_fail(VT_EXIT_DATA, cmd, "%s", err);
             goto out;
@@ -442,14 +493,17 @@ int vt_cmd_compress(int argc, char **argv)
         vt_hierarchy_info(h, &info);
         fprintf(stderr,
                 "voroterra compress: %s: %zu samples (%zu no-data skipped), L0 %zu sites, "
-                "%zu tiles, E2 %.4f %%, Einf %.4f %% of amplitude %g, %.3f s\n",
+                "%zu tiles, E2 %.4f %%, Einf %.4f %% of amplitude %g, step %g; %zu bytes "
+                "(%.3f bits/sample, 1:%.1f vs 16-bit), %.3f s\n",
                 input, info.samples, info.nodata + nodata_pts, info.hull_sites, info.tiles,
-                info.l2_pct, info.linf_pct, info.amplitude, t1 - t0);
+                info.l2_pct, info.linf_pct, info.amplitude, prm.quant_step, slen,
+                8.0 * (double)slen / (double)info.samples,
+                2.0 * (double)info.samples / (double)slen, now() - t0);
     }
 out:
     vt_hierarchy_destroy(h);
     vt_io_grid_free(&g);
     vt_io_points_free(&pts);
-    free(xy), free(z), free(keep), free(levels), free(rep);
+    free(xy), free(z), free(keep), free(levels), free(rep), free(stream), free(stats);
     return code;
 }

@@ -4,7 +4,9 @@
  * statistics (text or one JSON line).
  */
 #define _POSIX_C_SOURCE 200809L
+#include <errno.h>
 #include <stdint.h>
+#include <sys/stat.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -12,6 +14,7 @@
 #include "cli/cli.h"
 #include "vt_datagen.h"
 #include "voroterra.h"
+#include "voroterra/io.h"
 
 static double now(void)
 {
@@ -244,12 +247,31 @@ int vt_cmd_triangulate(int argc, char **argv)
 
 static void demo_usage(FILE *f)
 {
-    fprintf(f, "usage: voroterra demo [--json]\n"
+    fprintf(f, "usage: voroterra demo [--out DIR] [--json]\n"
                "\n"
-               "The embedded default input (a synthetic Crater Lake analogue, 336 x 459 grid,\n"
-               "from data-gen): triangulate its sample positions with the exact Delaunay core,\n"
-               "self-check it and build every Voronoi tile; then build its Voronoi hierarchy\n"
-               "to 2000 tiles and print the error table per level.\n");
+               "The main job on the embedded default input (a synthetic Crater Lake analogue,\n"
+               "336 x 459 grid, from data-gen; no files needed):\n"
+               "  1. triangulate its sample positions with the exact Delaunay core, self-check\n"
+               "     it and build every Voronoi tile;\n"
+               "  2. write it to DIR/caldera.f32 + .json (default DIR: demo-out) and run\n"
+               "       voroterra compress DIR/caldera.f32 -o DIR/caldera.vtz --tiles 2000\n"
+               "       voroterra report DIR/caldera.vtz --against DIR/caldera.f32\n"
+               "       voroterra decode DIR/caldera.vtz -o DIR/caldera-decoded.f32\n"
+               "     printing the error table per level with the stream's sizes, its\n"
+               "     independent re-check, and the decoded raster.\n"
+               "--json prints only step 1, as JSON.\n");
+}
+
+/* Run one of the tool's own commands, showing its command line first. */
+static int demo_step(int (*fn)(int, char **), int argc, char **argv)
+{
+    int i;
+    printf("\n$ voroterra");
+    for (i = 0; i < argc; i++)
+        printf(" %s", argv[i]);
+    printf("\n");
+    fflush(stdout);
+    return fn(argc, argv);
 }
 
 int vt_cmd_demo(int argc, char **argv)
@@ -262,6 +284,7 @@ int vt_cmd_demo(int argc, char **argv)
     size_t k = 0;
     double zmin = 1e300, zmax = -1e300;
     char what[128];
+    const char *dir = "demo-out";
 
     for (a = 1; a < argc; a++) {
         if (!strcmp(argv[a], "--help") || !strcmp(argv[a], "-h")) {
@@ -269,6 +292,8 @@ int vt_cmd_demo(int argc, char **argv)
             return VT_EXIT_OK;
         } else if (!strcmp(argv[a], "--json")) {
             json = 1;
+        } else if (!strcmp(argv[a], "--out") && a + 1 < argc) {
+            dir = argv[++a];
         } else {
             vt_cli_fail(VT_EXIT_USAGE, cmd, "unknown option '%s'", argv[a]);
             demo_usage(stderr);
@@ -297,34 +322,61 @@ int vt_cmd_demo(int argc, char **argv)
     code = run(cmd, what, xy, k, 0, 1, 1, json);
     free(xy);
     if (code == VT_EXIT_OK && !json) {
-        /* The main job: the Voronoi hierarchy of the default input and its table. */
-        struct vt_hierarchy_params prm;
-        struct vt_hierarchy_info info;
-        vt_hierarchy *hier = NULL;
-        char *rep = NULL;
-        size_t len = 0;
-        double t0 = now();
-        int st;
-        vt_hierarchy_params_default(&prm);
-        prm.max_tiles = 2000;
-        st = vt_hierarchy_create_grid(z, w, h, &prm, NULL, &hier);
-        if (st == VT_OK)
-            st = vt_hierarchy_run(hier, NULL, NULL);
-        if (st == VT_OK)
-            st = vt_hierarchy_report(hier, VT_REPORT_MD, NULL, 0, &len) == VT_E_DST_TOO_SMALL
-                     ? VT_OK
-                     : VT_E_CHECK;
-        if (st == VT_OK && (rep = malloc(len + 1)) != NULL &&
-            vt_hierarchy_report(hier, VT_REPORT_MD, rep, len + 1, &len) == VT_OK) {
-            vt_hierarchy_info(hier, &info);
-            printf("\nVoronoi hierarchy (the paper's rule, to %zu tiles, %.3f s):\n\n%s",
-                   info.tiles, now() - t0, rep);
-        } else {
-            code =
-                vt_cli_fail(VT_EXIT_DATA, cmd, "hierarchy: %s", vt_strerror(st ? st : VT_E_NOMEM));
+        /* The main job: compress -> report -> decode, through the commands themselves. */
+        char f32[4096], js[4096], vtz[4096], dec[4096], jsbuf[512], err[512];
+        const char *paths[2];
+        const void *data[2];
+        size_t lens[2];
+        int n;
+        if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
+            vt_datagen_free(z);
+            return vt_cli_fail(VT_EXIT_DATA, cmd, "%s: cannot create: %s", dir, strerror(errno));
         }
-        free(rep);
-        vt_hierarchy_destroy(hier);
+        snprintf(f32, sizeof f32, "%s/caldera.f32", dir);
+        snprintf(js, sizeof js, "%s/caldera.json", dir);
+        snprintf(vtz, sizeof vtz, "%s/caldera.vtz", dir);
+        snprintf(dec, sizeof dec, "%s/caldera-decoded.f32", dir);
+        n = snprintf(jsbuf, sizeof jsbuf,
+                     "{\n  \"name\": \"caldera\",\n  \"width\": %u,\n  \"height\": %u,\n"
+                     "  \"dx\": 1.0,\n  \"dy\": 1.0,\n  \"x0\": 0.0,\n  \"y0\": 0.0,\n"
+                     "  \"units\": \"metres\",\n  \"nodata\": \"NaN\",\n"
+                     "  \"source\": \"voroterra data-gen: the embedded default input\"\n}\n",
+                     w, h);
+        /* little-endian float32 on disk, whatever the host order */
+        {
+            size_t i, nn = (size_t)w * h;
+            uint8_t *b = malloc(4 * nn);
+            if (!b) {
+                vt_datagen_free(z);
+                return vt_cli_fail(VT_EXIT_DATA, cmd, "out of memory");
+            }
+            for (i = 0; i < nn; i++) {
+                uint32_t u;
+                memcpy(&u, &z[i], 4);
+                b[4 * i] = (uint8_t)u, b[4 * i + 1] = (uint8_t)(u >> 8);
+                b[4 * i + 2] = (uint8_t)(u >> 16), b[4 * i + 3] = (uint8_t)(u >> 24);
+            }
+            paths[0] = f32, data[0] = b, lens[0] = 4 * nn;
+            paths[1] = js, data[1] = jsbuf, lens[1] = (size_t)n;
+            n = vt_io_write_atomic_n(2, paths, data, lens, err, sizeof err);
+            free(b);
+            if (n != VT_OK) {
+                vt_datagen_free(z);
+                return vt_cli_fail(VT_EXIT_DATA, cmd, "%s", err);
+            }
+        }
+        {
+            char *c1[] = { "compress", f32, "-o", vtz, "--tiles", "2000", NULL };
+            char *c2[] = { "report", vtz, "--against", f32, NULL };
+            char *c3[] = { "decode", vtz, "-o", dec, NULL };
+            code = demo_step(vt_cmd_compress, 6, c1);
+            if (code == VT_EXIT_OK)
+                code = demo_step(vt_cmd_report, 4, c2);
+            if (code == VT_EXIT_OK)
+                code = demo_step(vt_cmd_decode, 4, c3);
+            if (code == VT_EXIT_OK)
+                printf("\nwrote %s (+ .json), %s, %s (+ .json)\n", f32, vtz, dec);
+        }
     }
     vt_datagen_free(z);
     return code;

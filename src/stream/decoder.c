@@ -105,8 +105,7 @@ static int start_levels(vt_decoder *d)
 {
     const struct vt_stream_info *in = &d->hd.info;
     int grid = in->kind == VT_STREAM_GRID, r;
-    r = vt__level_init(&d->L, &d->al, grid, in->width, in->height, in->bbox, in->quant,
-                       d->valid);
+    r = vt__level_init(&d->L, &d->al, grid, in->width, in->height, in->bbox, in->quant, d->valid);
     if (r != VT_OK)
         return set_fail(d, r, "cannot set up the level state: %s", vt_strerror(r));
     d->have_L = 1;
@@ -129,8 +128,7 @@ static int on_head(vt_decoder *d, const uint8_t *p, size_t n)
         size_t wh = (size_t)in->width * in->height;
         d->valid = vt__alloc(&d->al, wh);
         if (!d->valid)
-            return set_fail(d, VT_E_NOMEM, "out of memory for a %ux%u mask", in->width,
-                            in->height);
+            return set_fail(d, VT_E_NOMEM, "out of memory for a %ux%u mask", in->width, in->height);
         memset(d->valid, 1, wh);
     }
     if (in->kind == VT_STREAM_GRID && in->nodata) {
@@ -173,8 +171,8 @@ static int on_level(vt_decoder *d, const uint8_t *p, size_t n)
         return set_fail(d, VT_E_CORRUPT, "level chunk beyond the %zu levels of the header",
                         in->nlevels);
     if (n + VT__CHUNK_OVERHEAD != d->hd.lv[k].chunk_bytes)
-        return set_fail(d, VT_E_CORRUPT, "level %zu: chunk of %zu bytes, the header says %llu",
-                        k, n + VT__CHUNK_OVERHEAD, (unsigned long long)d->hd.lv[k].chunk_bytes);
+        return set_fail(d, VT_E_CORRUPT, "level %zu: chunk of %zu bytes, the header says %llu", k,
+                        n + VT__CHUNK_OVERHEAD, (unsigned long long)d->hd.lv[k].chunk_bytes);
     idx = vt__rbuf_u32(&rb);
     cnt = vt__rbuf_u32(&rb);
     m = d->hd.lv[k].tiles - prev;
@@ -242,9 +240,8 @@ static int process(vt_decoder *d)
         crc = vt__le32(p + 8 + plen);
         if (vt__crc32(0, p, 8 + (size_t)plen) != crc)
             return set_fail(d, VT_E_CORRUPT, "%s chunk at byte %llu: checksum mismatch",
-                            d->stage == ST_LEVELS && d->done < d->hd.info.nlevels
-                                ? "level"
-                                : chunk_name(d),
+                            d->stage == ST_LEVELS && d->done < d->hd.info.nlevels ? "level"
+                                                                                  : chunk_name(d),
                             (unsigned long long)d->offset);
         if (tag[0] >= 'a' && tag[0] <= 'z') {
             /* ancillary chunk of a newer writer: skipped */
@@ -320,8 +317,9 @@ int vt_decoder_finish(vt_decoder *d)
                         "complete",
                         d->done, (unsigned long long)(d->offset + d->len), d->done,
                         d->hd.info.nlevels);
-    return set_fail(d, VT_E_TRUNCATED, "the stream ends before its end chunk (all %zu levels "
-                                       "complete)",
+    return set_fail(d, VT_E_TRUNCATED,
+                    "the stream ends before its end chunk (all %zu levels "
+                    "complete)",
                     d->done);
 }
 
@@ -423,20 +421,31 @@ static int can_eval(const vt_decoder *d)
 int vt_decoder_eval_samples(vt_decoder *d, double *out)
 {
     const struct vt_stream_info *in;
-    size_t i, n;
-    int r;
-    if ((r = can_eval(d)) != VT_OK)
-        return r;
+    const uint8_t *blocked;
+    size_t i, n, r, c, w;
+    int st = VT_OK;
+    if ((st = can_eval(d)) != VT_OK)
+        return st;
     in = &d->hd.info;
     if (!out || in->kind != VT_STREAM_GRID)
         return VT_E_INVALID;
-    r = vt_sibson_raster(d->L.sb, d->L.vals, 1, 0.0, 0.0, 1.0, 1.0, in->width, in->height, out,
-                         NULL);
+    /* Sites carry their own value (Sibson weight 1, so this is what the interpolant
+     * gives there, bit for bit); only the other samples are evaluated, in a serpentine
+     * raster order so that every walk is short. */
     n = (size_t)in->width * in->height;
+    w = in->width;
+    blocked = d->L.blocked;
     for (i = 0; i < n; i++)
-        if (!d->valid[i])
-            out[i] = NAN;
-    return r;
+        out[i] = NAN;
+    for (i = 0; i < d->L.nsites; i++)
+        out[(size_t)d->L.sites[i].y * w + (size_t)d->L.sites[i].x] = d->L.vals[i];
+    for (r = 0; r < in->height && st == VT_OK; r++)
+        for (c = 0; c < w && st == VT_OK; c++) {
+            size_t cc = (r & 1) ? w - 1 - c : c, k = r * w + cc;
+            if (!blocked[k])
+                st = vt_sibson_value(d->L.sb, d->L.vals, 1, (double)cc, (double)r, &out[k]);
+        }
+    return st;
 }
 
 int vt_decoder_eval_raster(vt_decoder *d, uint32_t w, uint32_t h, double *out, size_t *noutside)
@@ -460,8 +469,7 @@ int vt_decoder_eval_raster(vt_decoder *d, uint32_t w, uint32_t h, double *out, s
     return vt_sibson_raster(d->L.sb, d->L.vals, 1, x0, y0, sx, sy, w, h, out, noutside);
 }
 
-int vt_decoder_eval_points(vt_decoder *d, size_t n, const double *xy, double *out,
-                           size_t *noutside)
+int vt_decoder_eval_points(vt_decoder *d, size_t n, const double *xy, double *out, size_t *noutside)
 {
     const struct vt_stream_info *in;
     size_t i, nout = 0;

@@ -176,6 +176,7 @@ int vt_stream_encode(const vt_hierarchy *h, const struct vt_stream_geometry *geo
             stats[lvl].new_sites = m;
             stats[lvl].position_bits = pb;
             stats[lvl].value_bits = vb;
+            stats[lvl].chunk_bytes = body.len - at;
         }
         prev = lv.tiles;
     }
@@ -194,6 +195,16 @@ int vt_stream_encode(const vt_hierarchy *h, const struct vt_stream_geometry *geo
         vt__wbuf_bytes(&file, body.p, body.len);
         if (r == VT_OK && (file.failed || head.failed || body.failed))
             r = VT_E_NOMEM;
+    }
+    if (r == VT_OK && stats) {
+        uint64_t end = VT__MAGIC_LEN + VT__CHUNK_OVERHEAD + head.len;
+        struct vt__wbuf hp;
+        vt__wbuf_init(&hp, &al);
+        vt__header_write(&hp, &hd);
+        end += hp.len;
+        vt__free(&al, hp.p);
+        for (lvl = 0; lvl < nlev; lvl++)
+            stats[lvl].end_offset = (end += hd.lv[lvl].chunk_bytes);
     }
     if (r == VT_OK) {
         *out = file.p, *len = file.len;

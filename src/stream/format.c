@@ -58,6 +58,27 @@ void vt__wbuf_f64(struct vt__wbuf *b, double v)
     put_le(b, u, 8);
 }
 
+void vt__wbuf_f32(struct vt__wbuf *b, float v)
+{
+    uint32_t u;
+    memcpy(&u, &v, 4);
+    put_le(b, u, 4);
+}
+
+void vt__wbuf_varint(struct vt__wbuf *b, uint64_t v)
+{
+    uint8_t t[10];
+    int n = 0;
+    do {
+        t[n] = (uint8_t)(v & 0x7F);
+        v >>= 7;
+        if (v)
+            t[n] |= 0x80;
+        n++;
+    } while (v);
+    vt__wbuf_bytes(b, t, (size_t)n);
+}
+
 void vt__wbuf_chunk(struct vt__wbuf *b, const char *tag, const void *payload, size_t n)
 {
     size_t at = b->len;
@@ -108,6 +129,37 @@ double vt__rbuf_f64(struct vt__rbuf *r)
     memcpy(&v, &u, 8);
     return v;
 }
+float vt__rbuf_f32(struct vt__rbuf *r)
+{
+    uint32_t u = (uint32_t)get_le(r, 4);
+    float v;
+    memcpy(&v, &u, 4);
+    return v;
+}
+
+uint64_t vt__rbuf_varint(struct vt__rbuf *r)
+{
+    uint64_t v = 0;
+    int shift = 0;
+    for (;;) {
+        uint32_t byte = (uint32_t)get_le(r, 1);
+        if (r->bad)
+            return 0;
+        if (shift == 63 && byte > 1) {
+            r->bad = 1; /* beyond 64 bits */
+            return 0;
+        }
+        v |= (uint64_t)(byte & 0x7F) << shift;
+        if (!(byte & 0x80))
+            return v;
+        shift += 7;
+        if (shift > 63) {
+            r->bad = 1;
+            return 0;
+        }
+    }
+}
+
 const uint8_t *vt__rbuf_bytes(struct vt__rbuf *r, size_t n)
 {
     const uint8_t *p;
@@ -156,12 +208,10 @@ void vt__header_write(struct vt__wbuf *b, const struct vt__header *h)
     vt__wbuf_u32(b, (uint32_t)in->nlevels);
     for (i = 0; i < in->nlevels; i++) {
         const struct vt_stream_level *l = &h->lv[i];
-        vt__wbuf_u32(b, (uint32_t)l->tiles);
-        vt__wbuf_u32(b, (uint32_t)l->chunk_bytes);
-        vt__wbuf_f64(b, l->linf);
-        vt__wbuf_f64(b, l->rms);
-        vt__wbuf_f64(b, l->linf_pct);
-        vt__wbuf_f64(b, l->l2_pct);
+        vt__wbuf_varint(b, l->tiles - (i ? h->lv[i - 1].tiles : 0));
+        vt__wbuf_varint(b, l->chunk_bytes);
+        vt__wbuf_f32(b, (float)l->linf);
+        vt__wbuf_f32(b, (float)l->rms);
     }
 }
 
@@ -248,7 +298,7 @@ int vt__header_parse(const uint8_t *p, size_t n, const struct vt_allocator *al,
     if (in->select < 0 || in->select > VT_SELECT_L2SUM)
         BAD("header: unknown selection rule %d", in->select);
     {
-        double f[] = { in->geo.x0, in->geo.y0, in->geo.dx, in->geo.dy,       in->zmin,
+        double f[] = { in->geo.x0, in->geo.y0, in->geo.dx,      in->geo.dy,     in->zmin,
                        in->zmax,   in->quant,  in->max_rms_pct, in->max_err_pct };
         if (!finite_all(f, sizeof f / sizeof *f))
             BAD("header: a non-finite number");
@@ -289,22 +339,26 @@ int vt__header_parse(const uint8_t *p, size_t n, const struct vt_allocator *al,
     }
     for (i = 0; i < in->nlevels; i++) {
         struct vt_stream_level *l = &h->lv[i];
-        l->tiles = vt__rbuf_u32(&rb);
-        l->chunk_bytes = vt__rbuf_u32(&rb);
-        l->linf = vt__rbuf_f64(&rb);
-        l->rms = vt__rbuf_f64(&rb);
-        l->linf_pct = vt__rbuf_f64(&rb);
-        l->l2_pct = vt__rbuf_f64(&rb);
+        uint64_t dt = vt__rbuf_varint(&rb);
+        l->chunk_bytes = vt__rbuf_varint(&rb);
+        l->linf = vt__rbuf_f32(&rb);
+        l->rms = vt__rbuf_f32(&rb);
         if (rb.bad)
             BAD("header: level table ends early");
-        if (l->tiles <= prev || l->tiles > in->samples || l->tiles < 3)
+        if (dt == 0 || dt > in->samples - prev)
+            BAD("header: level %zu adds %llu tiles to %llu", i, (unsigned long long)dt,
+                (unsigned long long)prev);
+        l->tiles = (size_t)(prev + dt);
+        l->linf_pct = in->amplitude > 0 ? 100.0 * l->linf / in->amplitude : 0.0;
+        l->l2_pct = in->amplitude > 0 ? 100.0 * l->rms / in->amplitude : 0.0;
+        if (l->tiles > in->samples || l->tiles < 3)
             BAD("header: level %zu has %zu tiles after %llu", i, l->tiles,
                 (unsigned long long)prev);
         if (l->chunk_bytes < VT__CHUNK_OVERHEAD || l->chunk_bytes > VT__CHUNK_MAX)
             BAD("header: level %zu chunk of %llu bytes", i, (unsigned long long)l->chunk_bytes);
         {
-            double f[] = { l->linf, l->rms, l->linf_pct, l->l2_pct };
-            if (!finite_all(f, 4))
+            double f[] = { l->linf, l->rms };
+            if (!finite_all(f, 2) || l->linf < 0 || l->rms < 0)
                 BAD("header: level %zu errors not finite", i);
         }
         prev = l->tiles;

@@ -46,6 +46,8 @@ void vt__wbuf_u16(struct vt__wbuf *b, uint32_t v);
 void vt__wbuf_u32(struct vt__wbuf *b, uint32_t v);
 void vt__wbuf_u64(struct vt__wbuf *b, uint64_t v);
 void vt__wbuf_f64(struct vt__wbuf *b, double v);
+void vt__wbuf_f32(struct vt__wbuf *b, float v);
+void vt__wbuf_varint(struct vt__wbuf *b, uint64_t v); /* LEB128: 7 bits per byte */
 /* Append a whole chunk (framing and CRC) with the given payload. */
 void vt__wbuf_chunk(struct vt__wbuf *b, const char *tag, const void *payload, size_t n);
 
@@ -61,6 +63,8 @@ uint32_t vt__rbuf_u16(struct vt__rbuf *r);
 uint32_t vt__rbuf_u32(struct vt__rbuf *r);
 uint64_t vt__rbuf_u64(struct vt__rbuf *r);
 double vt__rbuf_f64(struct vt__rbuf *r);
+float vt__rbuf_f32(struct vt__rbuf *r);
+uint64_t vt__rbuf_varint(struct vt__rbuf *r);
 const uint8_t *vt__rbuf_bytes(struct vt__rbuf *r, size_t n);
 
 static inline uint32_t vt__le32(const uint8_t *p)

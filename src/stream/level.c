@@ -82,8 +82,8 @@ static int fail(struct vt__level_state *L, struct vt__coder *c, const char *what
 
 /* ---- state ------------------------------------------------------------------------ */
 
-int vt__level_init(struct vt__level_state *L, const struct vt_allocator *al, int grid,
-                   uint32_t w, uint32_t h, const int32_t box[4], double q, const uint8_t *valid)
+int vt__level_init(struct vt__level_state *L, const struct vt_allocator *al, int grid, uint32_t w,
+                   uint32_t h, const int32_t box[4], double q, const uint8_t *valid)
 {
     size_t i;
     int r;
@@ -351,8 +351,7 @@ static int code_hull(struct vt__level_state *L, struct vt__coder *c, struct vt__
     size_t nh = *nh_io, i;
     int r;
     if (c->e && (r = hull_order(&L->al, s, nh)) != VT_OK)
-        return r == VT_E_CHECK ? fail(L, c, "level 0: the hull sites are not strictly convex")
-                               : r;
+        return r == VT_E_CHECK ? fail(L, c, "level 0: the hull sites are not strictly convex") : r;
     nh = 3 + c_uint(c, &L->hull_n, (uint32_t)(nh - 3));
     if (nh > n || c_overrun(c))
         return fail(L, c, "level 0: impossible hull size");
@@ -403,8 +402,7 @@ int vt__level_code(struct vt__level_state *L, struct vt__coder *c, size_t level,
     if (L->grid)
         build_sat(L);
     X.L = L, X.c = c, X.s = s;
-    if ((r = code_set(&X, first, n - first, L->box[0], L->box[1], L->box[2], L->box[3])) !=
-        VT_OK)
+    if ((r = code_set(&X, first, n - first, L->box[0], L->box[1], L->box[2], L->box[3])) != VT_OK)
         return r;
     b1 = c_bits(c);
 

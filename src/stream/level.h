@@ -38,9 +38,9 @@ struct vt__site {
 struct vt__level_state {
     struct vt_allocator al;
     int grid;
-    uint32_t w, h;   /* grids */
-    int32_t box[4];  /* lattice bounding box xmin, ymin, xmax, ymax */
-    double q;        /* value step */
+    uint32_t w, h;    /* grids */
+    int32_t box[4];   /* lattice bounding box xmin, ymin, xmax, ymax */
+    double q;         /* value step */
     uint8_t *blocked; /* grids [w*h]: 1 = no-data or already a site */
     uint32_t *sat;    /* grids [(w+1)*(h+1)]: summed-area table of available cells */
 
@@ -57,8 +57,8 @@ struct vt__level_state {
 };
 
 /* valid: grids, the no-data mask [w*h] (1 = data) or NULL when none; copied. */
-int vt__level_init(struct vt__level_state *L, const struct vt_allocator *al, int grid,
-                   uint32_t w, uint32_t h, const int32_t box[4], double q, const uint8_t *valid);
+int vt__level_init(struct vt__level_state *L, const struct vt_allocator *al, int grid, uint32_t w,
+                   uint32_t h, const int32_t box[4], double q, const uint8_t *valid);
 void vt__level_free(struct vt__level_state *L);
 
 /*

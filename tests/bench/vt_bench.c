@@ -24,6 +24,7 @@
 #include "voroterra.h"
 #include "voroterra/io.h"
 #include "vt_datagen.h"
+#include "bench.h"
 
 #ifndef VT_BENCH_COMMIT
 #define VT_BENCH_COMMIT "unknown"
@@ -32,7 +33,7 @@
 #define VT_BENCH_FLAGS "unknown"
 #endif
 
-static double now(void)
+double vt_bench_now(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -79,14 +80,14 @@ static int run_delaunay(const struct dcase *c, struct result *res)
     int r = vt_delaunay_create(c->n, NULL, &dt);
     if (r != VT_OK)
         return r;
-    t0 = now();
+    t0 = vt_bench_now();
     if (c->incremental) {
         for (i = 0; i < c->n && r == VT_OK; i++)
             r = vt_delaunay_insert(dt, c->xy[2 * i], c->xy[2 * i + 1], c->hint[i], NULL);
     } else {
         r = vt_delaunay_insert_batch(dt, c->n, c->xy, NULL, NULL);
     }
-    t1 = now();
+    t1 = vt_bench_now();
     res->seconds = t1 - t0;
     res->struct_bytes = (double)vt_delaunay_memory(dt) / (double)c->n;
     res->count = (double)vt_delaunay_triangle_count(dt);
@@ -185,7 +186,8 @@ static int child_main(const char *path)
 
 /* Run `reps` repetitions of `args` (an exec'ed vt-bench --child... command line),
  * each in its own process; print one JSON line. */
-static int measure_args(const char *bench, const char *name, size_t n, char *const *args, int reps)
+int vt_bench_measure_args(const char *bench, const char *name, size_t n, char *const *args,
+                          int reps)
 {
     double secs[64], count = 0, extra = 0;
     long rss = 0;
@@ -262,7 +264,7 @@ static int measure(const char *bench, const struct dcase *c, int reps)
         fprintf(stderr, "vt-bench: cannot write the case file %s\n", path);
         return 1;
     }
-    rc = measure_args(bench, c->name, c->n, args, reps);
+    rc = vt_bench_measure_args(bench, c->name, c->n, args, reps);
     unlink(path);
     return rc;
 }
@@ -394,13 +396,13 @@ static int sibson_child(const char *name)
     }
     if ((r = vt_sibson_create(dt, NULL, &sb)) != VT_OK)
         goto out;
-    t0 = now();
+    t0 = vt_bench_now();
     for (i = 0; i < nq && r == VT_OK; i++) {
         double v;
         r = vt_sibson_value(sb, val, 1, q[2 * i], q[2 * i + 1], &v);
         sum += v;
     }
-    t1 = now();
+    t1 = vt_bench_now();
     vt_sibson_destroy(sb);
     free(val);
 out:
@@ -436,7 +438,7 @@ static int bench_sibson(int argc, char **argv)
         char *args[] = { "vt-bench", "--child-sibson", (char *)cases[k], NULL };
         if (only && strcmp(only, cases[k]))
             continue;
-        rc |= measure_args("sibson", cases[k], 1000000, args, reps);
+        rc |= vt_bench_measure_args("sibson", cases[k], 1000000, args, reps);
     }
     return rc;
 }
@@ -485,11 +487,11 @@ static int encode_child(const char *name, const char *datadir)
         else if (strcmp(name, "crater-zero"))
             return 2;
     }
-    t0 = now();
+    t0 = vt_bench_now();
     r = vt_hierarchy_create_grid(g.z, g.w, g.h, &prm, NULL, &h);
     if (r == VT_OK)
         r = vt_hierarchy_run(h, NULL, NULL);
-    t1 = now();
+    t1 = vt_bench_now();
     vt_hierarchy_info(h, &info);
     getrusage(RUSAGE_SELF, &ru);
     printf("%.9f %ld %.17g %.17g %d\n", t1 - t0, ru.ru_maxrss, info.l2_pct, (double)info.tiles, r);
@@ -547,7 +549,7 @@ static int bench_encode(int argc, char **argv)
             }
             fclose(f);
         }
-        rc |= measure_args("encode", cases[k], n, args, reps);
+        rc |= vt_bench_measure_args("encode", cases[k], n, args, reps);
     }
     return rc;
 }
@@ -578,7 +580,7 @@ static void source_commit(char *out, size_t cap)
     snprintf(out, cap, "%s", VT_BENCH_COMMIT);
 }
 
-static void print_meta(void)
+void vt_bench_print_meta(void)
 {
     char commit[300];
     struct utsname u;
@@ -686,6 +688,9 @@ static void usage(FILE *f)
             "usage: vt-bench BENCH [options]\n"
             "  delaunay [--reps N] [--n N] [--grid W] [--case "
             "random-batch|random-incremental-hint|grid-batch]\n"
+            "  sibson [--reps N] [--case NAME] [--dump DIR]\n"
+            "  encode [--reps N] [--case NAME|scaling] [--data DIR]\n"
+            "  stream [--reps N] [--case sizes|haar|decode] [--data DIR] [--symbols DIR]\n"
             "One JSON line per case (median and min of N >= 3 runs, each in its own process).\n");
 }
 
@@ -702,15 +707,21 @@ int main(int argc, char **argv)
     if (!strcmp(argv[1], "--child-encode") && argc == 4)
         return encode_child(argv[2], argv[3]);
     if (!strcmp(argv[1], "encode")) {
-        print_meta();
+        vt_bench_print_meta();
         return bench_encode(argc - 2, argv + 2);
     }
+    if (!strcmp(argv[1], "--child-stream") && argc == 3)
+        return vt_bench_stream_child(argv[2]);
+    if (!strcmp(argv[1], "stream")) {
+        vt_bench_print_meta();
+        return vt_bench_stream(argc - 2, argv + 2);
+    }
     if (!strcmp(argv[1], "sibson")) {
-        print_meta();
+        vt_bench_print_meta();
         return bench_sibson(argc - 2, argv + 2);
     }
     if (!strcmp(argv[1], "delaunay")) {
-        print_meta();
+        vt_bench_print_meta();
         return bench_delaunay(argc - 2, argv + 2);
     }
     fprintf(stderr, "vt-bench: unknown benchmark '%s'\n", argv[1]);

@@ -58,7 +58,7 @@ expect 1 "voroterra demo: unknown option '--bogus'" -- demo --bogus
 "$datagen" franke --points 800 --box 0,0,100,80 -o "$tmp/pts.xyz" >/dev/null 2>&1
 cp "$tmp/cal.f32" "$tmp/bare.f32"
 expect 0 'usage: voroterra compress' -- compress --help
-expect 0 '^\| Voronoi tiles \| Error \(p=∞\) \[%\] \| Error \(p=2\) \[%\] \|' -- compress "$tmp/cal.f32" --tiles 300
+expect 0 '^\| tiles \| E∞ % \| E₂ % \| bytes \| bits/sample \| ratio \|' -- compress "$tmp/cal.f32" --tiles 300
 expect 0 '^\| 200 \| [0-9.]+ \| [0-9.]+ \|' -- compress "$tmp/cal.f32" --tiles 300 --quiet
 expect 0 'E2 [0-9.]+ %, Einf' -- compress "$tmp/bare.f32" --size 60x50 --tiles 100
 expect 0 '\(0 no-data skipped\)' -- compress "$tmp/cal.f32" --tiles 50
@@ -75,7 +75,7 @@ expect 0 'tiles' -- compress "$tmp/pts.xyz" --tiles 200 --report "$tmp/p.json" -
 grep -q '"levels":\[{"tiles":100,' "$tmp/p.json" || { echo "FAIL: json report"; fails=$((fails + 1)); }
 [ "$(wc -l <"$tmp/p_sites.xyz")" -eq 200 ] || { echo "FAIL: --sites line count"; fails=$((fails + 1)); }
 expect 0 'tiles' -- compress "$tmp/cal.f32" --tiles 120 --report "$tmp/t.csv" --sites "$tmp/t.xyz"
-head -1 "$tmp/t.csv" | grep -q '^Voronoi tiles,Error (p=inf) \[%\],Error (p=2) \[%\]$' || { echo "FAIL: csv header"; fails=$((fails + 1)); }
+head -1 "$tmp/t.csv" | grep -q '^tiles,linf_pct,l2_pct,bytes,bits_per_sample,ratio$' || { echo "FAIL: csv header"; fails=$((fails + 1)); }
 [ "$(wc -l <"$tmp/t.xyz")" -eq 120 ] || { echo "FAIL: grid --sites line count"; fails=$((fails + 1)); }
 # sites are samples of the grid in input coordinates: x = col, y = -row
 awk '$1 != int($1) || $2 > 0 || $1 < 0 || $1 > 59 || $2 < -49 { bad = 1 } END { exit bad }' "$tmp/t.xyz" \

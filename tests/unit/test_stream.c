@@ -163,8 +163,8 @@ static void damage(struct run *R, const char *what)
         CHECK(r == VT_E_CORRUPT || r == VT_E_UNSUPPORTED || r == VT_E_TRUNCATED,
               "%s: flip in byte %zu: status %d", what, i, r);
         /* a flip inside the header's level table can change later chunk sizes only */
-        CHECK(vt_decoder_levels_done(d) <= before, "%s: flip in byte %zu: %zu levels (> %zu)",
-              what, i, vt_decoder_levels_done(d), before);
+        CHECK(vt_decoder_levels_done(d) <= before, "%s: flip in byte %zu: %zu levels (> %zu)", what,
+              i, vt_decoder_levels_done(d), before);
         vt_decoder_destroy(d);
     }
     free(copy);
@@ -172,7 +172,8 @@ static void damage(struct run *R, const char *what)
 
 static float field(double x, double y)
 {
-    return (float)nearbyint(100.0 * sin(0.21 * x) * cos(0.17 * y) + 0.5 * x + 40.0 * exp(-0.01 * ((x - 20) * (x - 20) + (y - 15) * (y - 15))));
+    return (float)nearbyint(100.0 * sin(0.21 * x) * cos(0.17 * y) + 0.5 * x +
+                            40.0 * exp(-0.01 * ((x - 20) * (x - 20) + (y - 15) * (y - 15))));
 }
 
 static void grid_case(int holes)

@@ -1,0 +1,17 @@
+/* bench.h - pieces of vt-bench shared between its source files. */
+#ifndef VT_BENCH_H
+#define VT_BENCH_H
+
+#include <stddef.h>
+
+double vt_bench_now(void);
+void vt_bench_print_meta(void);
+/* Run `reps` repetitions of args (a vt-bench --child... command line), each in its own
+ * exec'ed process that prints "seconds maxrss_kb extra count status"; print one JSON line. */
+int vt_bench_measure_args(const char *bench, const char *name, size_t n, char *const *args,
+                          int reps);
+
+int vt_bench_stream(int argc, char **argv);
+int vt_bench_stream_child(const char *path);
+
+#endif
