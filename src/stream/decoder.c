@@ -105,7 +105,13 @@ static int start_levels(vt_decoder *d)
 {
     const struct vt_stream_info *in = &d->hd.info;
     int grid = in->kind == VT_STREAM_GRID, r;
-    r = vt__level_init(&d->L, &d->al, grid, in->width, in->height, in->bbox, in->quant, d->valid);
+    /* arrays sized once for the last level this decoder will decode (capped: a header
+     * is only trusted as far as its CRC, the arrays still grow when needed) */
+    size_t last = d->max_level < in->nlevels ? d->max_level : in->nlevels - 1;
+    size_t expect =
+        d->hd.lv[last].tiles < ((size_t)1 << 24) ? d->hd.lv[last].tiles : (size_t)1 << 24;
+    r = vt__level_init(&d->L, &d->al, grid, in->width, in->height, in->bbox, in->quant, d->valid,
+                       expect);
     if (r != VT_OK)
         return set_fail(d, r, "cannot set up the level state: %s", vt_strerror(r));
     d->have_L = 1;

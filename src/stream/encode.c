@@ -111,7 +111,7 @@ int vt_stream_encode(const vt_hierarchy *h, const struct vt_stream_geometry *geo
         in->nlevels = nlev;
     }
 
-    if ((r = vt__level_init(&L, &al, grid, w, hh, box, prm.quant_step, grid ? valid : NULL)) !=
+    if ((r = vt__level_init(&L, &al, grid, w, hh, box, prm.quant_step, grid ? valid : NULL, ns)) !=
         VT_OK)
         goto out;
     have_L = 1;

@@ -82,8 +82,11 @@ static int fail(struct vt__level_state *L, struct vt__coder *c, const char *what
 
 /* ---- state ------------------------------------------------------------------------ */
 
+static int reserve(struct vt__level_state *L, size_t extra);
+
 int vt__level_init(struct vt__level_state *L, const struct vt_allocator *al, int grid, uint32_t w,
-                   uint32_t h, const int32_t box[4], double q, const uint8_t *valid)
+                   uint32_t h, const int32_t box[4], double q, const uint8_t *valid,
+                   size_t expected)
 {
     size_t i;
     int r;
@@ -115,8 +118,9 @@ int vt__level_init(struct vt__level_state *L, const struct vt_allocator *al, int
         for (i = 0; i < n; i++)
             L->blocked[i] = valid ? !valid[i] : 0;
     }
-    if ((r = vt_delaunay_create(0, &L->al, &L->dt)) != VT_OK ||
-        (r = vt_sibson_create(L->dt, &L->al, &L->sb)) != VT_OK) {
+    if ((r = vt_delaunay_create(expected, &L->al, &L->dt)) != VT_OK ||
+        (r = vt_sibson_create(L->dt, &L->al, &L->sb)) != VT_OK ||
+        (r = reserve(L, expected)) != VT_OK) {
         vt__level_free(L);
         return r;
     }

@@ -56,9 +56,11 @@ struct vt__level_state {
     char msg[160];
 };
 
-/* valid: grids, the no-data mask [w*h] (1 = data) or NULL when none; copied. */
+/* valid: grids, the no-data mask [w*h] (1 = data) or NULL when none; copied.
+ * expected: the number of sites the stream will hold (sizes the arrays once). */
 int vt__level_init(struct vt__level_state *L, const struct vt_allocator *al, int grid, uint32_t w,
-                   uint32_t h, const int32_t box[4], double q, const uint8_t *valid);
+                   uint32_t h, const int32_t box[4], double q, const uint8_t *valid,
+                   size_t expected);
 void vt__level_free(struct vt__level_state *L);
 
 /*
