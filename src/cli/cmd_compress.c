@@ -125,10 +125,35 @@ bad:
     return -1;
 }
 
+/* Progress on a terminal: a bar when the stop is a tile count or an E2 bound (E2 falls
+ * roughly geometrically, so its bar is on a log scale from the first report), else
+ * the running counts. */
+struct progress {
+    size_t max_tiles;
+    double rms_target, l2_first;
+};
+
 static int progress_cb(void *opaque, size_t tiles, double l2)
 {
-    (void)opaque;
-    fprintf(stderr, "\rcompress: %zu tiles, E2 %.4f %%   ", tiles, l2);
+    struct progress *p = opaque;
+    double frac = -1;
+    if (p->l2_first <= 0)
+        p->l2_first = l2;
+    if (p->max_tiles)
+        frac = (double)tiles / (double)p->max_tiles;
+    else if (p->rms_target > 0 && p->l2_first > p->rms_target && l2 > 0)
+        frac = log(p->l2_first / l2) / log(p->l2_first / p->rms_target);
+    if (frac >= 0) {
+        char bar[31];
+        int i, nb = (int)(30 * (frac > 1 ? 1 : frac));
+        for (i = 0; i < 30; i++)
+            bar[i] = i < nb ? '#' : '.';
+        bar[30] = 0;
+        fprintf(stderr, "\rcompress [%s] %3.0f%%  %zu tiles, E2 %.4f %%   ", bar,
+                100 * (frac > 1 ? 1 : frac), tiles, l2);
+    } else {
+        fprintf(stderr, "\rcompress: %zu tiles, E2 %.4f %%   ", tiles, l2);
+    }
     return 0;
 }
 
@@ -373,7 +398,10 @@ int vt_cmd_compress(int argc, char **argv)
                                vt_strerror(r), pts.n - merged);
         goto out;
     }
-    r = vt_hierarchy_run(h, (!quiet && isatty(2)) ? progress_cb : NULL, NULL);
+    {
+        struct progress pr = { prm.max_tiles, prm.max_rms_pct, 0 };
+        r = vt_hierarchy_run(h, (!quiet && isatty(2)) ? progress_cb : NULL, &pr);
+    }
     if (!quiet && isatty(2))
         fputc('\n', stderr);
     if (r != VT_OK) {
