@@ -55,3 +55,43 @@ if [ -f /tmp/vt-peers/env.sh ]; then
     done
     echo
 fi
+
+# ---- the stream: sizes at the Table-1 levels, and the paper's Haar comparison -------
+raw=$((336 * 459 * 2)) # the 16-bit raw DEM
+"$bin" compress "$crater" --tiles 1000 --levels 100,200,300,400,500,1000 -o "$tmp/t1.vtz" \
+    --report "$tmp/t1.csv" --quiet >/dev/null
+echo "### The stream at the Table-1 levels (\`--select l2\`, value step 1 m: lossless heights)"
+echo
+echo "\`voroterra compress crater.f32 --tiles 1000 --levels 100,200,300,400,500,1000 -o crater.vtz\`;"
+echo "bytes = the stream prefix that decodes the level (header included); ratio against the"
+echo "16-bit raw DEM ($raw bytes)."
+echo
+echo "| tiles | E∞ % | E₂ % | bytes | bits/site | ratio |"
+echo "|---:|---:|---:|---:|---:|---:|"
+awk -F, 'NR > 1 { printf "| %d | %.3f | %.3f | %d | %.1f | 1:%.0f |\n", $1, $2, $3, $4, 8 * $4 / $1, $6 }' "$tmp/t1.csv"
+echo
+# smallest one-level stream with E2 <= target, and E2 of the largest one-level stream
+# that fits in raw/ratio bytes (bisection on the tile count)
+fit_bytes() { # limit -> "tiles e2 bytes"
+    local lo=10 hi=60000 mid best="" out
+    while [ $lo -le $hi ]; do
+        mid=$(((lo + hi) / 2))
+        "$bin" compress "$crater" --tiles $mid --levels $mid -o "$tmp/f.vtz" --report "$tmp/f.csv" --quiet >/dev/null
+        out=$(awk -F, 'NR == 2 { print $1, $3, $4 }' "$tmp/f.csv")
+        if [ "$(echo "$out" | awk '{ print $3 }')" -le "$1" ]; then best=$out; lo=$((mid + 1)); else hi=$((mid - 1)); fi
+    done
+    echo "$best"
+}
+echo "### Against the paper's Haar wavelet (E₂ 4.01 % at 1:100, 0.89 % at 1:10 of 16-bit)"
+echo
+echo "| Haar (paper) | ours at equal E₂: \`--rms\` → tiles, bytes, ratio | ours at equal size: tiles, E₂ % |"
+echo "|---|---|---|"
+for pair in "4.01 100" "0.89 10"; do
+    set -- $pair
+    "$bin" compress "$crater" --rms "$1" -o "$tmp/h.vtz" --report "$tmp/h.csv" --quiet >/dev/null
+    eq=$(awk -F, -v r="$raw" 'NR > 1 { t = $1; b = $4 } END { printf "%d tiles, %d bytes, 1:%.0f", t, b, r / b }' "$tmp/h.csv")
+    lim=$((raw / $2))
+    fb=$(fit_bytes $lim)
+    echo "| E₂ $1 % at 1:$2 ($lim bytes) | $eq | $(echo "$fb" | awk '{ printf "%d tiles, E₂ %.3f %% (%d bytes)", $1, $2, $3 }') |"
+done
+echo

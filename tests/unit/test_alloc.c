@@ -5,9 +5,11 @@
  * whatever was built is still valid.  The loop ends when a whole run needs no
  * failing allocation.
  */
+#include "voroterra/decoder.h"
 #include "voroterra/delaunay.h"
 #include "voroterra/hierarchy.h"
 #include "voroterra/sibson.h"
+#include "voroterra/stream.h"
 #include "voroterra/voronoi.h"
 #include "test_util.h"
 
@@ -124,6 +126,7 @@ static int scenario(struct vt_allocator *al, struct failing *f, int with_realloc
         vt_hierarchy_params_default(&prm);
         prm.max_tiles = 60;
         prm.threads = 2;
+        prm.quant_step = 0.5;
         r = vt_hierarchy_create_grid(z, 40, 30, &prm, al, &h);
         CHECK(r == VT_OK || r == VT_E_NOMEM, "hierarchy create: %d", r);
         ok &= r == VT_OK;
@@ -132,6 +135,31 @@ static int scenario(struct vt_allocator *al, struct failing *f, int with_realloc
             CHECK(r == VT_OK || r == VT_E_NOMEM, "hierarchy run: %d", r);
             ok &= r == VT_OK;
         }
+    }
+    if (ok) {
+        /* the stream, encoded and decoded (in pieces) with the failing allocator */
+        struct vt_stream_geometry geo = { 0, 0, 1, 1, -100, "alloc" };
+        uint8_t *buf = NULL;
+        size_t len = 0, at;
+        vt_decoder *d = NULL;
+        r = vt_stream_encode(h, &geo, al, &buf, &len, NULL);
+        CHECK(r == VT_OK || r == VT_E_NOMEM, "stream encode: %d", r);
+        ok &= r == VT_OK;
+        if (ok) {
+            r = vt_decoder_create(al, &d);
+            for (at = 0; r == VT_OK && at < len; at += 37)
+                r = vt_decoder_feed(d, buf + at, len - at < 37 ? len - at : 37);
+            if (r == VT_OK)
+                r = vt_decoder_finish(d);
+            if (r == VT_OK) {
+                static double out[40 * 30];
+                r = vt_decoder_eval_samples(d, out);
+            }
+            CHECK(r == VT_OK || r == VT_E_NOMEM, "decode: %d (%s)", r, vt_decoder_errmsg(d));
+            ok &= r == VT_OK;
+            vt_decoder_destroy(d);
+        }
+        al->free(al->opaque, buf);
     }
     vt_hierarchy_destroy(h);
     vt_samples_destroy(S);
@@ -150,7 +178,9 @@ int main(void)
         for (k = 0; k < 100000 && !done; k++) {
             struct failing f = { k, 0 };
             struct vt_allocator al = { f_alloc, f_free, &f, NULL };
-            done = scenario(&al, &f, pass);
+            /* done when a whole run needed no failing allocation (a run that absorbed
+             * its failure, e.g. a thread pool falling back to one thread, goes on) */
+            done = scenario(&al, &f, pass) && f.countdown >= 0;
         }
         CHECK(done, "pass %d never completed", pass);
         printf("allocation failures (%s realloc): %ld failure points survived\n",
