@@ -111,6 +111,16 @@ expect 2 'fewer than 3 non-collinear points \(0 of 16 samples are valid, 16 no-d
 # no partial output when a write fails
 expect 2 'cannot create' -- compress "$tmp/cal.f32" --tiles 50 --report "$tmp/nodir/r.md"
 [ ! -e "$tmp/nodir/r.md" ] || { echo "FAIL: partial report"; fails=$((fails + 1)); }
+# a stream that cannot be written leaves neither it nor the report that came with it
+expect 2 'cannot create' -- compress "$tmp/cal.f32" --tiles 50 -o "$tmp/nodir/c.vtz" --report "$tmp/o_r.md"
+[ ! -e "$tmp/o_r.md" ] || { echo "FAIL: report written although the stream failed"; fails=$((fails + 1)); }
+expect 1 '-o needs a file name' -- compress "$tmp/cal.f32" -o
+expect 1 '--quant needs a positive step' -- compress "$tmp/cal.f32" --quant 0 -o "$tmp/q0.vtz"
+[ ! -e "$tmp/q0.vtz" ] || { echo "FAIL: stream written after a usage error"; fails=$((fails + 1)); }
+# the stream to stdout, the table to stderr
+"$bin" compress "$tmp/cal.f32" --tiles 60 -o - --quiet >"$tmp/so.vtz" 2>"$tmp/so.err" || { echo "FAIL: -o -"; fails=$((fails + 1)); }
+head -c 4 "$tmp/so.vtz" | od -An -c | grep -q 'V   T   Z' || { echo "FAIL: -o - is not a stream"; fails=$((fails + 1)); }
+grep -q '^| tiles |' "$tmp/so.err" || { echo "FAIL: -o - table not on stderr"; fails=$((fails + 1)); }
 expect 2 'cannot create' -- compress "$tmp/cal.f32" --tiles 50 --report "$tmp/r.md" --sites "$tmp/nodir/s.xyz"
 ls "$tmp"/r.md.tmp.* >/dev/null 2>&1 && { echo "FAIL: temporary file left"; fails=$((fails + 1)); }
 [ ! -e "$tmp/r.md" ] || { echo "FAIL: report written although the sites could not be"; fails=$((fails + 1)); }
