@@ -518,15 +518,21 @@ int vt_cmd_compress(int argc, char **argv)
     }
     if (!quiet) {
         struct vt_hierarchy_info info;
+        double pb = 0, vb = 0;
+        size_t i, nl = vt_hierarchy_level_count(h);
         vt_hierarchy_info(h, &info);
+        for (i = 0; i < nl; i++)
+            pb += stats[i].position_bits, vb += stats[i].value_bits;
         fprintf(stderr,
                 "voroterra compress: %s: %zu samples (%zu no-data skipped), L0 %zu sites, "
                 "%zu tiles, E2 %.4f %%, Einf %.4f %% of amplitude %g, step %g; %zu bytes "
-                "(%.3f bits/sample, 1:%.1f vs 16-bit), %.3f s\n",
+                "(%.3f bits/sample, 1:%.1f vs 16-bit; per site %.2f position + %.2f value "
+                "bits), %.3f s\n",
                 input, info.samples, info.nodata + nodata_pts, info.hull_sites, info.tiles,
                 info.l2_pct, info.linf_pct, info.amplitude, prm.quant_step, slen,
                 8.0 * (double)slen / (double)info.samples,
-                2.0 * (double)info.samples / (double)slen, now() - t0);
+                2.0 * (double)info.samples / (double)slen, pb / (double)info.tiles,
+                vb / (double)info.tiles, now() - t0);
     }
 out:
     vt_hierarchy_destroy(h);
