@@ -64,6 +64,10 @@ VT_API const char *vt_decoder_errmsg(const vt_decoder *d);
 VT_API int vt_decoder_info(const vt_decoder *d, struct vt_stream_info *out);
 VT_API int vt_decoder_level_info(const vt_decoder *d, size_t k, struct vt_stream_level *out);
 
+/* The header's georeference record as NUL-terminated text ("" when empty or before
+ * the header); owned by the decoder. */
+VT_API const char *vt_decoder_georef(const vt_decoder *d);
+
 /* Levels decoded so far (the current state is level vt_decoder_levels_done - 1). */
 VT_API size_t vt_decoder_levels_done(const vt_decoder *d);
 

@@ -41,7 +41,9 @@ struct vt_stream_geometry {
      * with the input's digits), else -100. */
     double x0, y0, dx, dy;
     int decimals;
-    char name[64]; /* data set name, NUL-terminated ("" if none) */
+    char name[64];      /* data set name, NUL-terminated ("" if none) */
+    const char *georef; /* georeference record (the I/O layer's "key=value" lines), or
+                           NULL; borrowed by vt_stream_encode, copied into the header */
 };
 
 /* Everything the header records, as the decoder reads it back. */

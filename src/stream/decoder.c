@@ -350,6 +350,7 @@ int vt_decoder_info(const vt_decoder *d, struct vt_stream_info *out)
     if (!d->have_header)
         return VT_E_NOT_FOUND;
     *out = d->hd.info;
+    out->geo.georef = vt_decoder_georef(d);
     return VT_OK;
 }
 
@@ -361,6 +362,11 @@ int vt_decoder_level_info(const vt_decoder *d, size_t k, struct vt_stream_level 
         return VT_E_NOT_FOUND;
     *out = d->hd.lv[k];
     return VT_OK;
+}
+
+const char *vt_decoder_georef(const vt_decoder *d)
+{
+    return d && d->have_header && d->hd.georef ? (const char *)d->hd.georef : "";
 }
 
 size_t vt_decoder_levels_done(const vt_decoder *d)

@@ -109,6 +109,15 @@ int vt_stream_encode(const vt_hierarchy *h, const struct vt_stream_geometry *geo
         in->max_tiles = prm.max_tiles;
         in->max_rms_pct = prm.max_rms_pct, in->max_err_pct = prm.max_err_pct;
         in->nlevels = nlev;
+        in->geo.georef = NULL;
+        if (geo->georef) {
+            in->georef_len = strlen(geo->georef);
+            hd.georef = (uint8_t *)(uintptr_t)geo->georef; /* borrowed: written, not freed */
+            if (in->georef_len > VT__MAX_GEOREF) {
+                r = VT_E_INVALID;
+                goto out;
+            }
+        }
     }
 
     if ((r = vt__level_init(&L, &al, grid, w, hh, box, prm.quant_step, grid ? valid : NULL, ns)) !=

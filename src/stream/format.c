@@ -325,12 +325,16 @@ int vt__header_parse(const uint8_t *p, size_t n, const struct vt_allocator *al,
     in->amplitude = in->zmax - in->zmin;
 
     if (in->georef_len) {
-        h->georef = vt__alloc(al, in->georef_len);
+        /* kept NUL-terminated for vt_decoder_georef; the record itself holds no NUL */
+        h->georef = vt__alloc(al, in->georef_len + 1);
         if (!h->georef) {
             r = VT_E_NOMEM;
             goto fail;
         }
         memcpy(h->georef, bytes, in->georef_len);
+        h->georef[in->georef_len] = 0;
+        if (memchr(h->georef, 0, in->georef_len))
+            BAD("header: georeference record holds a NUL byte");
     }
     h->lv = vt__alloc(al, in->nlevels * sizeof *h->lv);
     if (!h->lv) {

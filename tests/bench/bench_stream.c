@@ -36,7 +36,7 @@ static int compress(const struct vt_grid *g, size_t tiles, double rms_pct, int t
                     struct vt_stream_level_stats **pst)
 {
     struct vt_hierarchy_params p;
-    struct vt_stream_geometry geo = { 0, 0, 1, 1, -100, "crater" };
+    struct vt_stream_geometry geo = { 0, 0, 1, 1, -100, "crater", NULL };
     vt_hierarchy *h = NULL;
     struct vt_stream_level_stats *st;
     double amp = 0;

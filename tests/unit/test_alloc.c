@@ -13,9 +13,12 @@
 #include "voroterra/voronoi.h"
 #include "test_util.h"
 
+#include <stdatomic.h>
+
+/* Atomic: the hierarchy's pool threads allocate through the same allocator. */
 struct failing {
-    long countdown;
-    long live;
+    _Atomic long countdown;
+    _Atomic long live;
 };
 
 static void *f_alloc(void *o, size_t n)
@@ -138,7 +141,7 @@ static int scenario(struct vt_allocator *al, struct failing *f, int with_realloc
     }
     if (ok) {
         /* the stream, encoded and decoded (in pieces) with the failing allocator */
-        struct vt_stream_geometry geo = { 0, 0, 1, 1, -100, "alloc" };
+        struct vt_stream_geometry geo = { 0, 0, 1, 1, -100, "alloc", NULL };
         uint8_t *buf = NULL;
         size_t len = 0, at;
         vt_decoder *d = NULL;

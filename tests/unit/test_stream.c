@@ -116,6 +116,9 @@ static void closed_loop(struct run *R, int grid, const double *xy, const char *w
         struct vt_stream_info in;
         struct vt_stream_level l;
         CHECK(vt_decoder_info(d, &in) == VT_OK && in.nlevels == NLEV, "%s: info", what);
+        CHECK(!strcmp(vt_decoder_georef(d), grid ? "crs=test\nunits=m\n" : "") &&
+                  !strcmp(in.geo.georef, vt_decoder_georef(d)),
+              "%s: georeference record '%s'", what, vt_decoder_georef(d));
         CHECK(vt_decoder_level_info(d, NLEV - 1, &l) == VT_OK && l.end_offset == R->len - 12,
               "%s: last level ends before the end chunk", what);
     }
@@ -181,7 +184,7 @@ static void grid_case(int holes)
     const uint32_t W = 48, H = 37;
     float *z = malloc(W * H * sizeof *z);
     struct vt_hierarchy_params p;
-    struct vt_stream_geometry geo = { 100.0, 2000.0, 30.0, 30.0, -100, "t" };
+    struct vt_stream_geometry geo = { 100.0, 2000.0, 30.0, 30.0, -100, "t", "crs=test\nunits=m\n" };
     struct run R, R2;
     uint32_t r, c;
     int st;
@@ -219,7 +222,7 @@ static void points_case(void)
     int32_t *xy = malloc(2 * N * sizeof *xy);
     double *z = malloc(N * sizeof *z), *q = malloc(2 * N * sizeof *q);
     struct vt_hierarchy_params p;
-    struct vt_stream_geometry geo = { 500.0, -20.0, 0.01, 0.01, 2, "pts" };
+    struct vt_stream_geometry geo = { 500.0, -20.0, 0.01, 0.01, 2, "pts", NULL };
     struct run R;
     uint64_t seed = 7;
     size_t i;
