@@ -8,6 +8,9 @@ add_library(voroterra
   delaunay/spatial_sort.c
   delaunay/delaunay.c
   delaunay/voronoi.c
+  delaunay3/predicates3.c
+  delaunay3/spatial_sort3.c
+  delaunay3/delaunay3.c
   interp/sibson.c
   interp/samples.c
   encoder/hierarchy.c
@@ -27,6 +30,19 @@ target_include_directories(voroterra
 target_compile_options(voroterra PRIVATE ${VT_WARNINGS})
 target_compile_definitions(voroterra PRIVATE VT_BUILDING_LIBRARY
   VT_VERSION_STRING_="${PROJECT_VERSION}")
+
+# Optional file formats (src/io only; the dependencies are found in the top-level
+# CMakeLists.txt).  Each block, when its code exists, adds its sources and library
+# and a VT_HAVE_* definition (seen by src/io and src/cli): the definition means "this
+# build has the feature", and vt_io_features() / voroterra --version report it.
+set(VT_FEATURE_DEFS "")
+if(VT_HAVE_EXR)
+endif()
+if(VT_HAVE_GEO)
+endif()
+if(VT_HAVE_VTK)
+endif()
+target_compile_definitions(voroterra PRIVATE ${VT_FEATURE_DEFS})
 if(BUILD_SHARED_LIBS)
   target_compile_definitions(voroterra PUBLIC VT_SHARED)
 endif()
@@ -43,3 +59,4 @@ target_include_directories(voroterra_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 set_target_properties(voroterra_cli PROPERTIES OUTPUT_NAME voroterra)
 target_link_libraries(voroterra_cli PRIVATE voroterra vt_datagen)
 target_compile_options(voroterra_cli PRIVATE ${VT_WARNINGS})
+target_compile_definitions(voroterra_cli PRIVATE ${VT_FEATURE_DEFS})

@@ -87,6 +87,10 @@ VT_API int vt_io_write_atomic(const char *path, const void *data, size_t len, ch
 VT_API int vt_io_write_atomic_n(size_t n, const char *const *paths, const void *const *data,
                                 const size_t *lens, char *err, size_t errcap);
 
+/* The optional formats this build has, space-separated ("exr geographiclib vtk", or
+ * a subset, or ""). */
+VT_API const char *vt_io_features(void);
+
 #ifdef __cplusplus
 }
 #endif

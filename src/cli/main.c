@@ -9,6 +9,7 @@
 
 #include "cli/cli.h"
 #include "voroterra.h"
+#include "voroterra/io.h"
 
 int vt_cli_fail(int code, const char *cmd, const char *fmt, ...)
 {
@@ -84,7 +85,9 @@ int main(int argc, char **argv)
     }
     cmd = argv[1];
     if (!strcmp(cmd, "--version") || !strcmp(cmd, "version")) {
-        printf("voroterra %s\n", vt_version_string());
+        const char *f = vt_io_features();
+        printf("voroterra %s (stream format %d.%d; optional formats: %s)\n", vt_version_string(),
+               VT_STREAM_VERSION_MAJOR, VT_STREAM_VERSION_MINOR, *f ? f : "none");
         return VT_EXIT_OK;
     }
     if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help")) {

@@ -448,3 +448,20 @@ int vt_io_write_atomic_n(size_t n, const char *const *paths, const void *const *
             r = fail(err, errcap, VT_E_IO, "stdout: write error");
     return r;
 }
+
+/* Each optional format defines its VT_HAVE_* only when its code is compiled in. */
+const char *vt_io_features(void)
+{
+    static const char all[] = ""
+#ifdef VT_HAVE_EXR
+                              " exr"
+#endif
+#ifdef VT_HAVE_GEO
+                              " geographiclib"
+#endif
+#ifdef VT_HAVE_VTK
+                              " vtk"
+#endif
+        ;
+    return all[0] ? all + 1 : all;
+}
