@@ -27,7 +27,7 @@ expect() {
     fi
 }
 
-expect 0 '^voroterra [0-9]+\.[0-9]+\.[0-9]+$' -- --version
+expect 0 '^voroterra [0-9]+\.[0-9]+\.[0-9]+ \(stream format [0-9]+\.[0-9]+; optional formats: [a-z ]+\)$' -- --version
 expect 0 'commands:' -- --help
 expect 1 'usage: voroterra' --
 expect 1 "^voroterra: unknown command 'bogus'" -- bogus
