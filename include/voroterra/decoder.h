@@ -71,8 +71,9 @@ VT_API const char *vt_decoder_georef(const vt_decoder *d);
 /* Levels decoded so far (the current state is level vt_decoder_levels_done - 1). */
 VT_API size_t vt_decoder_levels_done(const vt_decoder *d);
 
-/* Sites of the current state, in stream order (level by level): lattice position and
- * quantised height, and the same position in input coordinates. */
+/* Sites of the current state, in stream order (level by level): position (grids:
+ * column and row; scattered: lattice point) and quantised height, and the same
+ * position in input coordinates. */
 VT_API size_t vt_decoder_site_count(const vt_decoder *d);
 VT_API int vt_decoder_site(const vt_decoder *d, size_t j, int32_t *lx, int32_t *ly, double *x,
                            double *y, double *z);

@@ -53,9 +53,12 @@ struct vt_hierarchy_params {
     const size_t *levels; /* borrowed: ascending tile counts of the recorded levels, or
                              NULL for 100, 200, 300, 400, 500, 1000, 2000, 4000, ... */
     size_t nlevels;
-    unsigned threads;  /* Sibson re-evaluation threads, in [0, 16]: 0 = one per online
+    unsigned threads;          /* Sibson re-evaluation threads, in [0, 16]: 0 = one per online
                             CPU (default), 1 = none.  Results are identical for any value. */
-    double quant_step; /* >= 0: sites carry their height rounded to a multiple of this step
+    uint32_t grid_sx, grid_sy; /* grids: sample (c, r) lies at lattice point (c*sx, r*sy),
+                                  for anisotropic spacing (e.g. geographic grids in true
+                                  ground proportions); 0 or 1 = 1 (default) */
+    double quant_step;         /* >= 0: sites carry their height rounded to a multiple of this step
                           (round half to even), as a decoder of the quantised stream would
                           reconstruct them; errors stay measured against the original samples,
                           so the report is the truth about that reconstruction.  0 = exact

@@ -115,6 +115,11 @@ VT_API int vt_samples_create(const vt_delaunay *dt, size_t n, const double *xy,
 VT_API int vt_samples_create_grid(const vt_delaunay *dt, uint32_t w, uint32_t h,
                                   const uint8_t *valid, const struct vt_allocator *alloc,
                                   vt_samples **out);
+/* The same with sample r*w + c at lattice point (c*sx, r*sy), sx, sy >= 1: anisotropic
+ * grids (e.g. geographic spacing) with true ground proportions. */
+VT_API int vt_samples_create_grid_scaled(const vt_delaunay *dt, uint32_t w, uint32_t h, uint32_t sx,
+                                         uint32_t sy, const uint8_t *valid,
+                                         const struct vt_allocator *alloc, vt_samples **out);
 VT_API void vt_samples_destroy(vt_samples *S);
 
 /* Number of samples and a sample's owner site. */

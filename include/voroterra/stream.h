@@ -49,9 +49,11 @@ struct vt_stream_geometry {
 /* Everything the header records, as the decoder reads it back. */
 struct vt_stream_info {
     unsigned version_major, version_minor;
-    int kind;               /* enum vt_stream_kind */
-    uint32_t width, height; /* grids: the raster; scattered: 0 */
-    int32_t bbox[4];        /* lattice bounding box xmin, ymin, xmax, ymax of the samples */
+    int kind;                  /* enum vt_stream_kind */
+    uint32_t width, height;    /* grids: the raster; scattered: 0 */
+    uint32_t grid_sx, grid_sy; /* grids: column c, row r lie at lattice point (c*sx, r*sy)
+                                  (anisotropic spacing in true proportions); else 1 */
+    int32_t bbox[4];           /* lattice bounding box xmin, ymin, xmax, ymax of the samples */
     struct vt_stream_geometry geo;
     uint64_t samples; /* valid samples the encoder measured */
     uint64_t nodata;  /* skipped no-data samples (grids: the mask chunk) */

@@ -495,8 +495,9 @@ int vt_cmd_compress(int argc, char **argv)
                 zz = vt_hierarchy_site_value(h, i); /* the (quantised) height the site carries */
                 if (scattered)
                     px = lat.x0 + (double)x * lat.step, py = lat.y0 + (double)y * lat.step;
-                else
-                    px = g.x0 + (double)x * g.dx, py = g.y0 - (double)y * g.dy;
+                else /* lattice point -> column, row (grids may be scaled) */
+                    px = g.x0 + (double)(x / (int32_t)(prm.grid_sx ? prm.grid_sx : 1)) * g.dx,
+                    py = g.y0 - (double)(y / (int32_t)(prm.grid_sy ? prm.grid_sy : 1)) * g.dy;
                 if (vt_cli_buf_xyz(&b, px, py, zz, scattered ? lat.decimals : -1)) {
                     free(ss), vt_cli_buf_free(&b), vt_cli_buf_free(&tab);
                     code = vt_cli_fail(VT_EXIT_DATA, cmd, "out of memory");

@@ -54,6 +54,7 @@ struct vt_hierarchy {
 
     int grid;
     uint32_t w, h;
+    uint32_t sx, sy;  /* grid lattice scale */
     size_t n;         /* sample slots */
     double *f;        /* [n] values, NaN = no data */
     int32_t *pxy;     /* [2n] lattice positions of scattered samples (NULL for grids) */
@@ -146,8 +147,8 @@ void vt_hierarchy_destroy(vt_hierarchy *h)
 static void position(const vt_hierarchy *h, size_t k, int32_t *x, int32_t *y)
 {
     if (h->grid) {
-        *x = (int32_t)(k % h->w);
-        *y = (int32_t)(k / h->w);
+        *x = (int32_t)(k % h->w * h->sx);
+        *y = (int32_t)(k / h->w * h->sy);
     } else {
         *x = h->pxy[2 * k];
         *y = h->pxy[2 * k + 1];
@@ -599,14 +600,17 @@ static int init_common(vt_hierarchy *h)
         goto out;
     for (i = 0; i < nh; i++) {
         uint32_t id;
-        if ((r = vt_delaunay_insert(h->dt, hull[3 * i], hull[3 * i + 1], VT_NO_SITE, &id)) != VT_OK)
+        int32_t hx, hy;
+        /* the hull of the scaled grid has the same vertices: scaling is affine */
+        position(h, (size_t)hull[3 * i + 2], &hx, &hy);
+        if ((r = vt_delaunay_insert(h->dt, hx, hy, VT_NO_SITE, &id)) != VT_OK)
             goto out;
         if ((r = add_site(h, id, (uint32_t)hull[3 * i + 2])) != VT_OK)
             goto out;
     }
     h->nhull = nh;
     if (h->grid) {
-        r = vt_samples_create_grid(h->dt, h->w, h->h, h->valid, &h->al, &h->S);
+        r = vt_samples_create_grid_scaled(h->dt, h->w, h->h, h->sx, h->sy, h->valid, &h->al, &h->S);
     } else {
         sxy = vt__alloc(&h->al, 2 * h->n * sizeof *sxy + 1);
         if (!sxy) {
@@ -761,6 +765,12 @@ int vt_hierarchy_create_grid(const float *z, uint32_t w, uint32_t hh,
         return r;
     n = (size_t)w * hh;
     h->grid = 1, h->w = w, h->h = hh;
+    h->sx = h->prm.grid_sx ? h->prm.grid_sx : 1;
+    h->sy = h->prm.grid_sy ? h->prm.grid_sy : 1;
+    if ((uint64_t)(w - 1) * h->sx > VT_COORD_MAX || (uint64_t)(hh - 1) * h->sy > VT_COORD_MAX) {
+        r = VT_E_INVALID;
+        goto fail;
+    }
     if ((r = alloc_arrays(h, n)) != VT_OK)
         goto fail;
     for (k = 0; k < n; k++)

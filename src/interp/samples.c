@@ -27,6 +27,7 @@ struct vt_samples {
     size_t n;
     int grid;
     uint32_t w, h;       /* grid */
+    uint32_t sx, sy;     /* grid: sample (c, r) lies at lattice (c*sx, r*sy) */
     uint8_t *valid;      /* grid, may be NULL */
     double *xy;          /* scattered [2n] */
     double bx0, by0, bs; /* bucket grid origin and size */
@@ -72,8 +73,8 @@ uint32_t vt_samples_owner(const vt_samples *S, size_t i)
 void vt_samples_position(const vt_samples *S, size_t i, double *x, double *y)
 {
     if (S->grid) {
-        *x = (double)(i % S->w);
-        *y = (double)(i / S->w);
+        *x = (double)(i % S->w) * S->sx;
+        *y = (double)(i / S->w) * S->sy;
     } else {
         *x = S->xy[2 * i];
         *y = S->xy[2 * i + 1];
@@ -167,14 +168,21 @@ static int init_all(vt_samples *S, const vt_delaunay *dt)
 int vt_samples_create_grid(const vt_delaunay *dt, uint32_t w, uint32_t h, const uint8_t *valid,
                            const struct vt_allocator *alloc, vt_samples **out)
 {
+    return vt_samples_create_grid_scaled(dt, w, h, 1, 1, valid, alloc, out);
+}
+
+int vt_samples_create_grid_scaled(const vt_delaunay *dt, uint32_t w, uint32_t h, uint32_t sx,
+                                  uint32_t sy, const uint8_t *valid,
+                                  const struct vt_allocator *alloc, vt_samples **out)
+{
     vt_samples *S;
     int r;
-    if (w == 0 || h == 0 || (uint64_t)w * h >= UINT32_MAX || w > VT_COORD_MAX + 1u ||
-        h > VT_COORD_MAX + 1u)
+    if (w == 0 || h == 0 || sx == 0 || sy == 0 || (uint64_t)w * h >= UINT32_MAX ||
+        (uint64_t)(w - 1) * sx > VT_COORD_MAX || (uint64_t)(h - 1) * sy > VT_COORD_MAX)
         return VT_E_INVALID;
     if ((r = alloc_common(dt, (size_t)w * h, alloc, &S)) != VT_OK)
         return r;
-    S->grid = 1, S->w = w, S->h = h;
+    S->grid = 1, S->w = w, S->h = h, S->sx = sx, S->sy = sy;
     if (valid) {
         S->valid = vt__alloc(&S->al, S->n);
         if (!S->valid) {
@@ -351,6 +359,12 @@ static int visit_box(vt_samples *S, const vt_delaunay *dt, uint32_t site, const 
     int r;
     if (S->grid) {
         double x0 = ceil(box[0]), y0 = ceil(box[1]), x1 = floor(box[2]), y1 = floor(box[3]);
+        if (S->sx != 1 || S->sy != 1) {
+            /* box in columns and rows; one more on each side absorbs the divisions'
+             * rounding (the visitor's exact test decides) */
+            x0 = ceil(box[0] / S->sx) - 1, x1 = floor(box[2] / S->sx) + 1;
+            y0 = ceil(box[1] / S->sy) - 1, y1 = floor(box[3] / S->sy) + 1;
+        }
         size_t cx0, cx1, ry0, ry1, row, col;
         if (x1 < 0 || y1 < 0 || x0 > (double)(S->w - 1) || y0 > (double)(S->h - 1))
             return VT_OK;

@@ -110,8 +110,8 @@ static int start_levels(vt_decoder *d)
     size_t last = d->max_level < in->nlevels ? d->max_level : in->nlevels - 1;
     size_t expect =
         d->hd.lv[last].tiles < ((size_t)1 << 24) ? d->hd.lv[last].tiles : (size_t)1 << 24;
-    r = vt__level_init(&d->L, &d->al, grid, in->width, in->height, in->bbox, in->quant, d->valid,
-                       expect);
+    r = vt__level_init(&d->L, &d->al, grid, in->width, in->height, in->grid_sx, in->grid_sy,
+                       in->bbox, in->quant, d->valid, expect);
     if (r != VT_OK)
         return set_fail(d, r, "cannot set up the level state: %s", vt_strerror(r));
     d->have_L = 1;
@@ -455,7 +455,8 @@ int vt_decoder_eval_samples(vt_decoder *d, double *out)
         for (c = 0; c < w && st == VT_OK; c++) {
             size_t cc = (r & 1) ? w - 1 - c : c, k = r * w + cc;
             if (!blocked[k])
-                st = vt_sibson_value(d->L.sb, d->L.vals, 1, (double)cc, (double)r, &out[k]);
+                st = vt_sibson_value(d->L.sb, d->L.vals, 1, (double)cc * d->L.sx,
+                                     (double)r * d->L.sy, &out[k]);
         }
     return st;
 }
@@ -478,6 +479,8 @@ int vt_decoder_eval_raster(vt_decoder *d, uint32_t w, uint32_t h, double *out, s
         y0 = h > 1 ? in->bbox[1] : 0.5 * (in->bbox[1] + in->bbox[3]);
     else
         y0 = h > 1 ? in->bbox[3] : 0.5 * (in->bbox[1] + in->bbox[3]), sy = -sy;
+    /* grids: columns and rows to lattice points */
+    x0 *= d->L.sx, sx *= d->L.sx, y0 *= d->L.sy, sy *= d->L.sy;
     return vt_sibson_raster(d->L.sb, d->L.vals, 1, x0, y0, sx, sy, w, h, out, noutside);
 }
 
@@ -500,6 +503,7 @@ int vt_decoder_eval_points(vt_decoder *d, size_t n, const double *xy, double *ou
             lx = nearbyint(lx);
         if (fabs(ly - nearbyint(ly)) <= 1e-6)
             ly = nearbyint(ly);
+        lx *= d->L.sx, ly *= d->L.sy; /* grids: columns and rows to lattice points */
         r = vt_sibson_value(d->L.sb, d->L.vals, 1, lx, ly, &out[i]);
         if (r == VT_E_OUTSIDE) {
             out[i] = NAN;

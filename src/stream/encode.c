@@ -42,7 +42,7 @@ int vt_stream_encode(const vt_hierarchy *h, const struct vt_stream_geometry *geo
     struct vt__level_state L;
     struct vt__wbuf head, body, file;
     struct vt__site *s = NULL;
-    uint32_t *ss = NULL, w = 0, hh = 0;
+    uint32_t *ss = NULL, w = 0, hh = 0, sx, sy;
     uint8_t *valid = NULL;
     size_t nlev, ns, n, k, lvl, prev = 0;
     int grid, r, have_L = 0;
@@ -59,6 +59,8 @@ int vt_stream_encode(const vt_hierarchy *h, const struct vt_stream_geometry *geo
         !(geo->dy > 0) || !isfinite(geo->x0) || !isfinite(geo->y0))
         return VT_E_INVALID;
     grid = vt_hierarchy_grid_size(h, &w, &hh);
+    sx = grid && prm.grid_sx ? prm.grid_sx : 1;
+    sy = grid && prm.grid_sy ? prm.grid_sy : 1;
     n = vt_hierarchy_sample_count(h);
 
     memset(&hd, 0, sizeof hd);
@@ -96,6 +98,7 @@ int vt_stream_encode(const vt_hierarchy *h, const struct vt_stream_geometry *geo
         struct vt_stream_info *in = &hd.info;
         in->kind = grid ? VT_STREAM_GRID : VT_STREAM_POINTS;
         in->width = w, in->height = hh;
+        in->grid_sx = sx, in->grid_sy = sy;
         memcpy(in->bbox, box, sizeof box);
         in->geo = *geo;
         in->geo.name[sizeof in->geo.name - 1] = 0;
@@ -120,8 +123,8 @@ int vt_stream_encode(const vt_hierarchy *h, const struct vt_stream_geometry *geo
         }
     }
 
-    if ((r = vt__level_init(&L, &al, grid, w, hh, box, prm.quant_step, grid ? valid : NULL, ns)) !=
-        VT_OK)
+    if ((r = vt__level_init(&L, &al, grid, w, hh, sx, sy, box, prm.quant_step, grid ? valid : NULL,
+                            ns)) != VT_OK)
         goto out;
     have_L = 1;
     if (grid && hd.info.nodata &&
@@ -145,6 +148,7 @@ int vt_stream_encode(const vt_hierarchy *h, const struct vt_stream_geometry *geo
             int32_t x, y;
             double z, kk;
             vt_hierarchy_sample(h, ss[prev + j], &x, &y, &z);
+            x /= (int32_t)sx, y /= (int32_t)sy; /* grids: lattice point -> column, row */
             kk = nearbyint(z / prm.quant_step);
             if (!(fabs(kk) < (double)VT__MAX_HEIGHT_STEPS)) {
                 r = VT_E_RANGE;

@@ -185,6 +185,8 @@ void vt__header_write(struct vt__wbuf *b, const struct vt__header *h)
     vt__wbuf_u16(b, 0); /* reserved */
     vt__wbuf_u32(b, in->width);
     vt__wbuf_u32(b, in->height);
+    vt__wbuf_u32(b, in->grid_sx);
+    vt__wbuf_u32(b, in->grid_sy);
     for (i = 0; i < 4; i++)
         vt__wbuf_u32(b, (uint32_t)in->bbox[i]);
     vt__wbuf_f64(b, in->geo.x0);
@@ -261,6 +263,8 @@ int vt__header_parse(const uint8_t *p, size_t n, const struct vt_allocator *al,
     (void)vt__rbuf_u16(&rb);
     in->width = vt__rbuf_u32(&rb);
     in->height = vt__rbuf_u32(&rb);
+    in->grid_sx = vt__rbuf_u32(&rb);
+    in->grid_sy = vt__rbuf_u32(&rb);
     for (i = 0; i < 4; i++)
         in->bbox[i] = (int32_t)vt__rbuf_u32(&rb);
     in->geo.x0 = vt__rbuf_f64(&rb);
@@ -315,7 +319,12 @@ int vt__header_parse(const uint8_t *p, size_t n, const struct vt_allocator *al,
             (uint32_t)in->bbox[2] != in->width - 1 || (uint32_t)in->bbox[3] != in->height - 1)
             BAD("header: grid %ux%u inconsistent with its sample counts or box", in->width,
                 in->height);
-    } else if (in->width || in->height || in->nodata || in->samples > VT__MAX_GRID_SAMPLES) {
+        if (in->grid_sx == 0 || in->grid_sy == 0 ||
+            (uint64_t)(in->width - 1) * in->grid_sx > VT_COORD_MAX ||
+            (uint64_t)(in->height - 1) * in->grid_sy > VT_COORD_MAX)
+            BAD("header: grid lattice scale %u x %u out of bounds", in->grid_sx, in->grid_sy);
+    } else if (in->width || in->height || in->nodata || in->samples > VT__MAX_GRID_SAMPLES ||
+               in->grid_sx != 1 || in->grid_sy != 1) {
         BAD("header: scattered input with grid fields");
     }
     if (in->samples < 3)

@@ -85,8 +85,8 @@ static int fail(struct vt__level_state *L, struct vt__coder *c, const char *what
 static int reserve(struct vt__level_state *L, size_t extra);
 
 int vt__level_init(struct vt__level_state *L, const struct vt_allocator *al, int grid, uint32_t w,
-                   uint32_t h, const int32_t box[4], double q, const uint8_t *valid,
-                   size_t expected)
+                   uint32_t h, uint32_t sx, uint32_t sy, const int32_t box[4], double q,
+                   const uint8_t *valid, size_t expected)
 {
     size_t i;
     int r;
@@ -94,6 +94,7 @@ int vt__level_init(struct vt__level_state *L, const struct vt_allocator *al, int
     L->al = *al;
     L->grid = grid;
     L->w = w, L->h = h;
+    L->sx = grid && sx ? sx : 1, L->sy = grid && sy ? sy : 1;
     memcpy(L->box, box, sizeof L->box);
     L->q = q;
     for (i = 0; i < VT__POS_CTX; i++)
@@ -158,7 +159,8 @@ static int reserve(struct vt__level_state *L, size_t extra)
 static int insert(struct vt__level_state *L, struct vt__coder *c, const struct vt__site *s)
 {
     uint32_t id, hint = L->nsites ? (uint32_t)(L->nsites - 1) : VT_NO_SITE;
-    int r = vt_delaunay_insert(L->dt, s->x, s->y, hint, &id);
+    int r = vt_delaunay_insert(L->dt, (int32_t)((uint32_t)s->x * L->sx),
+                               (int32_t)((uint32_t)s->y * L->sy), hint, &id);
     if (r == VT_E_DUPLICATE || r == VT_E_RANGE)
         return fail(L, c, "a site repeats an earlier site or lies off the lattice");
     if (r != VT_OK)
@@ -418,7 +420,7 @@ int vt__level_code(struct vt__level_state *L, struct vt__coder *c, size_t level,
         uint32_t mag;
         if (c_overrun(c))
             return fail(L, c, "level data ends early");
-        r = vt_sibson_value(L->sb, L->vals, 1, s[i].x, s[i].y, &p);
+        r = vt_sibson_value(L->sb, L->vals, 1, (double)s[i].x * L->sx, (double)s[i].y * L->sy, &p);
         if (r == VT_E_OUTSIDE)
             return fail(L, c, "a site outside the hull of level 0");
         if (r != VT_OK)

@@ -26,7 +26,8 @@ struct vt__coder {
     struct vt__rc_dec *d;
 };
 
-/* A site of a level: lattice position and quantised height k (z^ = k * q). */
+/* A site of a level: position (grids: column and row; scattered: lattice point) and
+ * quantised height k (z^ = k * q). */
 struct vt__site {
     int32_t x, y;
     int32_t k;
@@ -39,6 +40,7 @@ struct vt__level_state {
     struct vt_allocator al;
     int grid;
     uint32_t w, h;    /* grids */
+    uint32_t sx, sy;  /* grids: cell (c, r) is lattice point (c*sx, r*sy); scattered: 1 */
     int32_t box[4];   /* lattice bounding box xmin, ymin, xmax, ymax */
     double q;         /* value step */
     uint8_t *blocked; /* grids [w*h]: 1 = no-data or already a site */
@@ -59,8 +61,8 @@ struct vt__level_state {
 /* valid: grids, the no-data mask [w*h] (1 = data) or NULL when none; copied.
  * expected: the number of sites the stream will hold (sizes the arrays once). */
 int vt__level_init(struct vt__level_state *L, const struct vt_allocator *al, int grid, uint32_t w,
-                   uint32_t h, const int32_t box[4], double q, const uint8_t *valid,
-                   size_t expected);
+                   uint32_t h, uint32_t sx, uint32_t sy, const int32_t box[4], double q,
+                   const uint8_t *valid, size_t expected);
 void vt__level_free(struct vt__level_state *L);
 
 /*

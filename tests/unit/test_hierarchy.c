@@ -79,6 +79,8 @@ static void check_global_errors(const char *name, vt_hierarchy *h, double quant)
     free(ss), free(vals);
 }
 
+static uint32_t g_sx = 1, g_sy = 1; /* grid lattice scale of the next grid_case */
+
 static void grid_case(const char *name, uint32_t w, uint32_t hh, double holes, int select,
                       int steps, uint64_t seed, double quant)
 {
@@ -96,6 +98,7 @@ static void grid_case(const char *name, uint32_t w, uint32_t hh, double holes, i
     vt_hierarchy_params_default(&prm);
     prm.select = select;
     prm.quant_step = quant;
+    prm.grid_sx = g_sx, prm.grid_sy = g_sy;
     r = vt_hierarchy_create_grid(z, w, hh, &prm, NULL, &h);
     CHECK(r == VT_OK, "%s: create: %s", name, vt_strerror(r));
     if (r == VT_OK) {
@@ -361,6 +364,13 @@ int main(void)
      * quantisation error, which must never be "refined" by inserting the site again) */
     grid_case("grid-quant-l2", 40, 30, 0.1, VT_SELECT_L2, 600, 9, 0.7);
     grid_case("grid-quant-linf-to-end", 16, 12, 0.0, VT_SELECT_LINF, 1000, 10, 0.7);
+    /* anisotropic grids (geographic spacing in true proportions): sample (c, r) at
+     * lattice (c*sx, r*sy) */
+    g_sx = 7, g_sy = 5;
+    grid_case("grid-scaled-7x5", 40, 30, 0.1, VT_SELECT_L2, 300, 11, 0.5);
+    g_sx = 1, g_sy = 3;
+    grid_case("grid-scaled-1x3-linf", 25, 20, 0.0, VT_SELECT_LINF, 500, 12, 0);
+    g_sx = g_sy = 1;
     points_case("points-l2", 1000, VT_SELECT_L2, 250, 6);
     points_case("points-linf", 1000, VT_SELECT_LINF, 250, 7);
     sibson_surface(VT_SELECT_L2, 21);

@@ -179,7 +179,7 @@ static float field(double x, double y)
                             40.0 * exp(-0.01 * ((x - 20) * (x - 20) + (y - 15) * (y - 15))));
 }
 
-static void grid_case(int holes)
+static void grid_case(int holes, uint32_t sx, uint32_t sy)
 {
     const uint32_t W = 48, H = 37;
     float *z = malloc(W * H * sizeof *z);
@@ -199,6 +199,7 @@ static void grid_case(int holes)
     vt_hierarchy_params_default(&p);
     p.levels = LEVELS, p.nlevels = NLEV, p.max_tiles = LEVELS[NLEV - 1], p.threads = 1;
     p.quant_step = vt_stream_default_quant(z, NULL, W * H);
+    p.grid_sx = sx, p.grid_sy = sy;
     CHECK(p.quant_step == 1.0, "integer heights: step %g", p.quant_step);
     memset(&R, 0, sizeof R);
     memset(&R2, 0, sizeof R2);
@@ -277,8 +278,9 @@ static void quant_defaults(void)
 int main(void)
 {
     quant_defaults();
-    grid_case(0);
-    grid_case(1);
+    grid_case(0, 1, 1);
+    grid_case(1, 1, 1);
+    grid_case(1, 3, 2); /* anisotropic lattice: cell (c, r) at (3c, 2r) */
     points_case();
     return t_report("test_stream");
 }
