@@ -10,5 +10,6 @@
 #include "voroterra/stream.h"
 #include "voroterra/decoder.h"
 #include "voroterra/io.h"
+#include "voroterra/vtk.h"
 
 #endif

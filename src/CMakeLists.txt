@@ -22,6 +22,7 @@ add_library(voroterra
   stream/encode.c
   stream/decoder.c
   io/io.c
+  io/asc.c
 )
 add_library(voroterra::voroterra ALIAS voroterra)
 target_include_directories(voroterra
@@ -37,10 +38,23 @@ target_compile_definitions(voroterra PRIVATE VT_BUILDING_LIBRARY
 # build has the feature", and vt_io_features() / voroterra --version report it.
 set(VT_FEATURE_DEFS "")
 if(VT_HAVE_EXR)
+  # OpenEXRCore is the C API: it needs zlib and libc only, no C++ at link time.
+  target_sources(voroterra PRIVATE io/exr.c)
+  target_link_libraries(voroterra PRIVATE OpenEXR::OpenEXRCore)
+  list(APPEND VT_FEATURE_DEFS VT_HAVE_EXR=1)
+else()
+  target_sources(voroterra PRIVATE io/exr_none.c) # .exr gives a clear "no OpenEXR" error
 endif()
 if(VT_HAVE_GEO)
 endif()
 if(VT_HAVE_VTK)
+  # VTK XML writers for ParaView (voroterra/vtk.h): the C++ shim
+  target_sources(voroterra PRIVATE io/vtk_shim.cpp)
+  target_link_libraries(voroterra PRIVATE VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
+  list(APPEND VT_FEATURE_DEFS VT_HAVE_VTK=1)
+else()
+  # the same API, failing with VT_E_UNSUPPORTED and a message naming libvtk9-dev
+  target_sources(voroterra PRIVATE io/vtk_none.c)
 endif()
 target_compile_definitions(voroterra PRIVATE ${VT_FEATURE_DEFS})
 if(BUILD_SHARED_LIBS)
