@@ -8,6 +8,7 @@
 
 #include "voroterra/decoder.h"
 #include "voroterra/hierarchy.h"
+#include "voroterra/io.h"
 
 /* Exit codes of every command. */
 enum { VT_EXIT_OK = 0, VT_EXIT_USAGE = 1, VT_EXIT_DATA = 2 };
@@ -107,6 +108,43 @@ const char *vt_cli_decoder_problem(const vt_decoder *d, int status);
 
 /* "levels 0..4 of 0..8 are complete" and the like, for `done` of `total` levels. */
 void vt_cli_levels_text(char *buf, size_t cap, size_t done, size_t total);
+
+/* ---- originals: the input a stream was made from (report/export --against) ---- */
+
+struct vt_cli_original {
+    const char *path;
+    int grid;         /* 1: a grid (.f32), 0: points (.xyz or "-") */
+    struct vt_grid g; /* grids: the samples (NaN = no data) */
+    double *xy, *z;   /* points with a finite z, [2n] and [n]; after vt_cli_original_match
+                         moved onto the stream's lattice, later duplicates dropped */
+    double *lxy;      /* after vt_cli_original_match: [2n] their lattice positions */
+    size_t n;
+    size_t nonfinite; /* points skipped for a non-finite z (no-data) */
+    size_t merged;    /* after match: points dropped for sharing a lattice position with an
+                         earlier point (as the encoder did) */
+};
+
+/*
+ * Read ORIGINAL: NAME.f32 with NAME.json, or a bare .f32 of w x h samples when w, h > 0
+ * (--size); NAME.xyz or "-" (points).  On failure prints "voroterra CMD: problem" and
+ * returns the exit code (VT_EXIT_USAGE for an unknown format or a grid of unknown size,
+ * VT_EXIT_DATA otherwise); VT_EXIT_OK on success.  Free with vt_cli_original_free.
+ */
+int vt_cli_original_read(const char *cmd, const char *path, unsigned long w, unsigned long h,
+                         struct vt_cli_original *o);
+
+/*
+ * Check that ORIGINAL belongs to the stream d has read the header of (input = the
+ * stream's name in messages): the same kind; grids: the same size and the same no-data
+ * samples as the stream's mask; points: moved where the encoder measured them - onto
+ * the stream's lattice, X = round((x - x0) / step) evaluated at x0 + X*step - and those
+ * sharing a lattice position with an earlier point dropped.  Prints the problem and
+ * returns the exit code (VT_EXIT_USAGE for a kind mismatch, VT_EXIT_DATA otherwise).
+ */
+int vt_cli_original_match(const char *cmd, struct vt_cli_original *o, const char *input,
+                          const vt_decoder *d);
+
+void vt_cli_original_free(struct vt_cli_original *o);
 
 int vt_cmd_triangulate(int argc, char **argv);
 int vt_cmd_demo(int argc, char **argv);

@@ -1,7 +1,8 @@
 /*
  * cli_util.c - helpers shared by the commands: growing buffers, reading a whole file
- * or stdin, round-trip number formatting, xyz lines, and the per-level table of
- * `compress` and `report`.
+ * or stdin, round-trip number formatting, xyz lines, the per-level table of
+ * `compress` and `report`, decoding, and the originals that `report` and `export`
+ * compare a stream with.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
@@ -267,4 +268,160 @@ void vt_cli_levels_text(char *buf, size_t cap, size_t done, size_t total)
         snprintf(buf, cap, "only level 0 of 0..%zu is complete", total ? total - 1 : 0);
     else
         snprintf(buf, cap, "levels 0..%zu of 0..%zu are complete", done - 1, total ? total - 1 : 0);
+}
+
+/* ---- originals -------------------------------------------------------------------- */
+
+int vt_cli_original_read(const char *cmd, const char *path, unsigned long w, unsigned long h,
+                         struct vt_cli_original *o)
+{
+    struct vt_points pts;
+    char err[1024];
+    size_t k;
+    int st;
+    memset(o, 0, sizeof *o);
+    o->path = path;
+    o->grid = vt_cli_ends_with(path, ".f32");
+    if (!o->grid && !vt_cli_ends_with(path, ".xyz") && strcmp(path, "-"))
+        return vt_cli_fail(VT_EXIT_USAGE, cmd, "%s: unknown original format (want .f32 or .xyz)",
+                           path);
+    if (o->grid) {
+        if ((st = vt_io_read_f32(path, (uint32_t)w, (uint32_t)h, &o->g, err, sizeof err)) != VT_OK)
+            return vt_cli_fail(st == VT_E_INVALID ? VT_EXIT_USAGE : VT_EXIT_DATA, cmd, "%s", err);
+        return VT_EXIT_OK;
+    }
+    memset(&pts, 0, sizeof pts);
+    if ((st = vt_io_read_xyz(path, &pts, err, sizeof err)) != VT_OK)
+        return vt_cli_fail(VT_EXIT_DATA, cmd, "%s", err);
+    o->xy = malloc(2 * pts.n * sizeof *o->xy + 1);
+    o->z = malloc(pts.n * sizeof *o->z + 1);
+    o->lxy = malloc(2 * pts.n * sizeof *o->lxy + 1);
+    if (!o->xy || !o->z || !o->lxy) {
+        vt_io_points_free(&pts);
+        return vt_cli_fail(VT_EXIT_DATA, cmd, "%s: out of memory", path);
+    }
+    for (k = 0; k < pts.n; k++) {
+        if (!isfinite(pts.z[k])) {
+            o->nonfinite++;
+            continue;
+        }
+        o->xy[2 * o->n] = pts.x[k], o->xy[2 * o->n + 1] = pts.y[k], o->z[o->n++] = pts.z[k];
+    }
+    vt_io_points_free(&pts);
+    return VT_EXIT_OK;
+}
+
+void vt_cli_original_free(struct vt_cli_original *o)
+{
+    vt_io_grid_free(&o->g);
+    free(o->xy), free(o->z), free(o->lxy);
+    o->xy = o->z = o->lxy = NULL;
+    o->n = 0;
+}
+
+struct lkey {
+    double x, y;
+    size_t i;
+};
+
+static int cmp_lkey(const void *a, const void *b)
+{
+    const struct lkey *p = a, *q = b;
+    if (p->x != q->x)
+        return p->x < q->x ? -1 : 1;
+    if (p->y != q->y)
+        return p->y < q->y ? -1 : 1;
+    return (p->i > q->i) - (p->i < q->i);
+}
+
+/*
+ * Put the original's points where the encoder measured them: on the stream's lattice,
+ * X = round((x - x0) / step) as vt_io_quantise does, evaluated at x0 + X*step (which
+ * the decoder maps back to X exactly), and drop every point that shares a lattice
+ * position with an earlier one (the encoder kept the first).  On a decimal lattice
+ * this only removes rounding noise; on a non-decimal one (step = extent / (2^30 - 1))
+ * input positions lie up to half a step off the lattice, and evaluating there would
+ * not be the encoder's sample.
+ */
+static int snap_points(struct vt_cli_original *o, const struct vt_stream_geometry *g)
+{
+    struct lkey *t;
+    uint8_t *drop;
+    size_t i, k = 0;
+    if (!(g->dx > 0) || !isfinite(g->dx) || !isfinite(g->x0) || !isfinite(g->y0) || o->n == 0) {
+        for (i = 0; i < 2 * o->n; i++)
+            o->lxy[i] = NAN; /* no lattice known: no positions */
+        return 0;
+    }
+    t = malloc(o->n * sizeof *t);
+    drop = calloc(o->n, 1);
+    if (!t || !drop) {
+        free(t), free(drop);
+        return -1;
+    }
+    for (i = 0; i < o->n; i++) {
+        t[i].x = fmin(nearbyint((o->xy[2 * i] - g->x0) / g->dx), VT_COORD_MAX);
+        t[i].y = fmin(nearbyint((o->xy[2 * i + 1] - g->y0) / g->dx), VT_COORD_MAX);
+        t[i].i = i;
+    }
+    qsort(t, o->n, sizeof *t, cmp_lkey);
+    for (i = 1; i < o->n; i++)
+        if (t[i].x == t[i - 1].x && t[i].y == t[i - 1].y)
+            drop[t[i].i] = 1;
+    for (i = 0; i < o->n; i++)
+        if (!drop[i]) {
+            double u = fmin(nearbyint((o->xy[2 * i] - g->x0) / g->dx), VT_COORD_MAX);
+            double v = fmin(nearbyint((o->xy[2 * i + 1] - g->y0) / g->dx), VT_COORD_MAX);
+            o->xy[2 * k] = g->x0 + u * g->dx;
+            o->xy[2 * k + 1] = g->y0 + v * g->dx;
+            o->lxy[2 * k] = u, o->lxy[2 * k + 1] = v;
+            o->z[k++] = o->z[i];
+        }
+    o->merged = o->n - k;
+    o->n = k;
+    free(t), free(drop);
+    return 0;
+}
+
+int vt_cli_original_match(const char *cmd, struct vt_cli_original *o, const char *input,
+                          const vt_decoder *d)
+{
+    struct vt_stream_info info;
+    if (vt_decoder_info(d, &info) != VT_OK)
+        return vt_cli_fail(VT_EXIT_DATA, cmd, "%s: header not available", input);
+    if (info.kind == VT_STREAM_GRID && !o->grid)
+        return vt_cli_fail(VT_EXIT_USAGE, cmd,
+                           "%s is a grid stream: --against needs the grid (.f32 with .json or "
+                           "--size), not %s",
+                           input, o->path);
+    if (info.kind != VT_STREAM_GRID && o->grid)
+        return vt_cli_fail(VT_EXIT_USAGE, cmd,
+                           "%s is a scattered stream: --against needs its points (.xyz), not %s",
+                           input, o->path);
+    if (o->grid) {
+        const uint8_t *mask = vt_decoder_valid_mask(d);
+        size_t k, n, bad = 0, first = 0;
+        if (o->g.w != info.width || o->g.h != info.height)
+            return vt_cli_fail(VT_EXIT_DATA, cmd, "%s: %ux%u samples, but %s is a %ux%u grid",
+                               o->path, o->g.w, o->g.h, input, info.width, info.height);
+        n = (size_t)o->g.w * o->g.h;
+        /* the original's no-data must be the stream's (a NULL mask: every sample valid) */
+        for (k = 0; k < n; k++) {
+            int orig = !isnan(o->g.z[k]), strm = mask ? mask[k] != 0 : 1;
+            if (orig != strm && bad++ == 0)
+                first = k;
+        }
+        if (bad) {
+            int orig = !isnan(o->g.z[first]);
+            return vt_cli_fail(VT_EXIT_DATA, cmd,
+                               "%s: no-data differs from %s's mask at %zu samples, first at row "
+                               "%zu, column %zu (%s in the original, %s in the stream)",
+                               o->path, input, bad, first / o->g.w, first % o->g.w,
+                               orig ? "data" : "no-data", orig ? "no-data" : "data");
+        }
+        return VT_EXIT_OK;
+    }
+    if (snap_points(o, &info.geo))
+        return vt_cli_fail(VT_EXIT_DATA, cmd, "out of memory");
+    return VT_EXIT_OK;
 }

@@ -45,12 +45,9 @@ static void report_usage(FILE *f)
 }
 
 struct ctx {
-    const char *input, *against;
-    int grid; /* ORIGINAL is a grid (else points) */
-    const struct vt_grid *g;
-    double *xy, *z; /* points: [2n], [n] (finite z only) */
-    size_t n, merged;
-    double *rec; /* evaluation buffer */
+    const char *input;
+    struct vt_cli_original *o; /* ORIGINAL (vt_cli_original_match'ed in start) */
+    double *rec;               /* evaluation buffer */
     int started, code;
     struct vt_stream_info info;
     struct vt_cli_level_row *rows;
@@ -64,114 +61,18 @@ static double pct(double amp, double v)
     return amp > 0 ? 100.0 * v / amp : 0.0;
 }
 
-struct lkey {
-    double x, y;
-    size_t i;
-};
-
-static int cmp_lkey(const void *a, const void *b)
-{
-    const struct lkey *p = a, *q = b;
-    if (p->x != q->x)
-        return p->x < q->x ? -1 : 1;
-    if (p->y != q->y)
-        return p->y < q->y ? -1 : 1;
-    return (p->i > q->i) - (p->i < q->i);
-}
-
-/*
- * Put the original's points where the encoder measured them: on the stream's lattice,
- * X = round((x - x0) / step) as vt_io_quantise does, evaluated at x0 + X*step (which
- * the decoder maps back to X exactly), and drop every point that shares a lattice
- * position with an earlier one (the encoder kept the first).  On a decimal lattice
- * this only removes rounding noise; on a non-decimal one (step = extent / (2^30 - 1))
- * input positions lie up to half a step off the lattice, and evaluating there would
- * not be the encoder's sample.
- */
-static int snap_points(struct ctx *c)
-{
-    const struct vt_stream_geometry *g = &c->info.geo;
-    struct lkey *t;
-    uint8_t *drop;
-    size_t i, k = 0;
-    if (!(g->dx > 0) || !isfinite(g->dx) || !isfinite(g->x0) || !isfinite(g->y0) || c->n == 0)
-        return 0;
-    t = malloc(c->n * sizeof *t);
-    drop = calloc(c->n, 1);
-    if (!t || !drop) {
-        free(t), free(drop);
-        return -1;
-    }
-    for (i = 0; i < c->n; i++) {
-        t[i].x = fmin(nearbyint((c->xy[2 * i] - g->x0) / g->dx), VT_COORD_MAX);
-        t[i].y = fmin(nearbyint((c->xy[2 * i + 1] - g->y0) / g->dx), VT_COORD_MAX);
-        t[i].i = i;
-    }
-    qsort(t, c->n, sizeof *t, cmp_lkey);
-    for (i = 1; i < c->n; i++)
-        if (t[i].x == t[i - 1].x && t[i].y == t[i - 1].y)
-            drop[t[i].i] = 1;
-    for (i = 0; i < c->n; i++)
-        if (!drop[i]) {
-            double u = nearbyint((c->xy[2 * i] - g->x0) / g->dx);
-            double v = nearbyint((c->xy[2 * i + 1] - g->y0) / g->dx);
-            c->xy[2 * k] = g->x0 + fmin(u, VT_COORD_MAX) * g->dx;
-            c->xy[2 * k + 1] = g->y0 + fmin(v, VT_COORD_MAX) * g->dx;
-            c->z[k++] = c->z[i];
-        }
-    c->merged = c->n - k;
-    c->n = k;
-    free(t), free(drop);
-    return 0;
-}
-
 /* First level: the header is known - check that ORIGINAL belongs to this stream. */
 static int start(struct ctx *c, vt_decoder *d)
 {
-    const struct vt_stream_info *i = &c->info;
     size_t n;
+    int code;
     c->started = 1;
     if (vt_decoder_info(d, &c->info) != VT_OK)
         return c->code = vt_cli_fail(VT_EXIT_DATA, cmd, "%s: header not available", c->input);
-    if (i->kind == VT_STREAM_GRID && !c->grid)
-        return c->code = vt_cli_fail(VT_EXIT_USAGE, cmd,
-                                     "%s is a grid stream: --against needs the grid (.f32 with "
-                                     ".json or --size), not %s",
-                                     c->input, c->against);
-    if (i->kind != VT_STREAM_GRID && c->grid)
-        return c->code = vt_cli_fail(VT_EXIT_USAGE, cmd,
-                                     "%s is a scattered stream: --against needs its points "
-                                     "(.xyz), not %s",
-                                     c->input, c->against);
-    if (c->grid) {
-        const uint8_t *mask = vt_decoder_valid_mask(d);
-        size_t k, bad = 0, first = 0;
-        if (c->g->w != i->width || c->g->h != i->height)
-            return c->code =
-                       vt_cli_fail(VT_EXIT_DATA, cmd, "%s: %ux%u samples, but %s is a %ux%u grid",
-                                   c->against, c->g->w, c->g->h, c->input, i->width, i->height);
-        n = (size_t)c->g->w * c->g->h;
-        /* the original's no-data must be the stream's (a NULL mask: every sample valid) */
-        for (k = 0; k < n; k++) {
-            int orig = !isnan(c->g->z[k]), strm = mask ? mask[k] != 0 : 1;
-            if (orig != strm && bad++ == 0)
-                first = k;
-        }
-        if (bad) {
-            int orig = !isnan(c->g->z[first]);
-            return c->code = vt_cli_fail(
-                       VT_EXIT_DATA, cmd,
-                       "%s: no-data differs from %s's mask at %zu samples, first at row %zu, "
-                       "column %zu (%s in the original, %s in the stream)",
-                       c->against, c->input, bad, first / c->g->w, first % c->g->w,
-                       orig ? "data" : "no-data", orig ? "no-data" : "data");
-        }
-    } else {
-        if (snap_points(c))
-            return c->code = vt_cli_fail(VT_EXIT_DATA, cmd, "out of memory");
-        n = c->n;
-    }
-    c->rows = calloc(i->nlevels + 1, sizeof *c->rows);
+    if ((code = vt_cli_original_match(cmd, c->o, c->input, d)) != VT_EXIT_OK)
+        return c->code = code;
+    n = c->o->grid ? (size_t)c->o->g.w * c->o->g.h : c->o->n;
+    c->rows = calloc(c->info.nlevels + 1, sizeof *c->rows);
     c->rec = malloc((n ? n : 1) * sizeof *c->rec);
     if (!c->rows || !c->rec)
         return c->code = vt_cli_fail(VT_EXIT_DATA, cmd, "out of memory");
@@ -201,40 +102,42 @@ static int on_level(void *opaque, vt_decoder *d, size_t level)
                               c->input, level, ns, lv.tiles);
         return 1;
     }
-    st = c->grid ? vt_decoder_eval_samples(d, c->rec)
-                 : (c->n ? vt_decoder_eval_points(d, c->n, c->xy, c->rec, &nout) : VT_OK);
+    st = c->o->grid
+             ? vt_decoder_eval_samples(d, c->rec)
+             : (c->o->n ? vt_decoder_eval_points(d, c->o->n, c->o->xy, c->rec, &nout) : VT_OK);
     if (st != VT_OK) {
         c->code = vt_cli_fail(VT_EXIT_DATA, cmd, "%s: cannot evaluate level %zu at %s: %s",
-                              c->input, level, c->against, vt_cli_decoder_problem(d, st));
+                              c->input, level, c->o->path, vt_cli_decoder_problem(d, st));
         return 1;
     }
     /* the definitions of the encoder (docs/HIERARCHY.md): error = original -
      * reconstruction in double, E∞ = max |error|, E₂ = sqrt(mean error²), both in percent
      * of the header's amplitude; samples in index order */
-    if (c->grid) {
-        size_t n = (size_t)c->g->w * c->g->h;
+    if (c->o->grid) {
+        const struct vt_grid *g = &c->o->g;
+        size_t n = (size_t)g->w * g->h;
         for (k = 0; k < n; k++) {
             double e;
-            if (isnan(c->g->z[k]))
+            if (isnan(g->z[k]))
                 continue;
             if (!isfinite(c->rec[k])) {
                 c->code = vt_cli_fail(VT_EXIT_DATA, cmd,
                                       "%s: level %zu has no value at row %zu, column %zu, which "
                                       "holds data",
-                                      c->input, level, k / c->g->w, k % c->g->w);
+                                      c->input, level, k / g->w, k % g->w);
                 return 1;
             }
-            e = (double)c->g->z[k] - c->rec[k];
+            e = (double)g->z[k] - c->rec[k];
             linf = fabs(e) > linf ? fabs(e) : linf;
             sum += e * e;
             m++;
         }
     } else {
-        for (k = 0; k < c->n; k++) {
+        for (k = 0; k < c->o->n; k++) {
             double e;
             if (isnan(c->rec[k]))
                 continue; /* outside the sites' hull: counted in nout */
-            e = c->z[k] - c->rec[k];
+            e = c->o->z[k] - c->rec[k];
             linf = fabs(e) > linf ? fabs(e) : linf;
             sum += e * e;
             m++;
@@ -260,18 +163,15 @@ int vt_cmd_report(int argc, char **argv)
     const char *input = NULL, *against = NULL, *report = "-";
     unsigned long w = 0, h = 0;
     int a, quiet = 0, code = VT_EXIT_OK, st;
-    struct vt_grid g;
-    struct vt_points pts;
+    struct vt_cli_original orig;
     struct ctx c;
-    double *xy = NULL, *z = NULL;
-    size_t skipped = 0, len = 0, k;
+    size_t len = 0;
     uint8_t *data = NULL;
     vt_decoder *d = NULL;
     struct vt_cli_buf out = { NULL, 0, 0 };
     char err[1024];
 
-    memset(&g, 0, sizeof g);
-    memset(&pts, 0, sizeof pts);
+    memset(&orig, 0, sizeof orig);
     memset(&c, 0, sizeof c);
     for (a = 1; a < argc; a++) {
         const char *o = argv[a], *v = a + 1 < argc ? argv[a + 1] : NULL;
@@ -315,35 +215,11 @@ int vt_cmd_report(int argc, char **argv)
                            "no original: give --against ORIGINAL.f32 or ORIGINAL.xyz");
     if (!strcmp(input, "-") && !strcmp(against, "-"))
         return vt_cli_fail(VT_EXIT_USAGE, cmd, "the stream and the original cannot both be stdin");
-    c.input = input, c.against = against;
-    c.grid = vt_cli_ends_with(against, ".f32");
-    if (!c.grid && !vt_cli_ends_with(against, ".xyz") && strcmp(against, "-"))
-        return vt_cli_fail(VT_EXIT_USAGE, cmd, "%s: unknown original format (want .f32 or .xyz)",
-                           against);
-
+    c.input = input;
     /* the original */
-    if (c.grid) {
-        if ((st = vt_io_read_f32(against, (uint32_t)w, (uint32_t)h, &g, err, sizeof err)) != VT_OK)
-            return vt_cli_fail(st == VT_E_INVALID ? VT_EXIT_USAGE : VT_EXIT_DATA, cmd, "%s", err);
-        c.g = &g;
-    } else {
-        if ((st = vt_io_read_xyz(against, &pts, err, sizeof err)) != VT_OK)
-            return vt_cli_fail(VT_EXIT_DATA, cmd, "%s", err);
-        xy = malloc(2 * pts.n * sizeof *xy + 1);
-        z = malloc(pts.n * sizeof *z + 1);
-        if (!xy || !z) {
-            code = vt_cli_fail(VT_EXIT_DATA, cmd, "%s: out of memory", against);
-            goto out;
-        }
-        for (k = 0; k < pts.n; k++) {
-            if (!isfinite(pts.z[k])) {
-                skipped++;
-                continue;
-            }
-            xy[2 * c.n] = pts.x[k], xy[2 * c.n + 1] = pts.y[k], z[c.n++] = pts.z[k];
-        }
-        c.xy = xy, c.z = z;
-    }
+    if ((code = vt_cli_original_read(cmd, against, w, h, &orig)) != VT_EXIT_OK)
+        goto out;
+    c.o = &orig;
 
     /* the stream, every level */
     if ((st = vt_cli_read_file(input, &data, &len, err, sizeof err)) != VT_OK) {
@@ -383,14 +259,14 @@ int vt_cmd_report(int argc, char **argv)
         code = vt_cli_fail(VT_EXIT_DATA, cmd, "%s", err);
         goto out;
     }
-    if (skipped)
+    if (orig.nonfinite)
         vt_cli_fail(0, cmd, "note: %s: skipped %zu point(s) with a non-finite z (no-data)", against,
-                    skipped);
-    if (c.merged)
+                    orig.nonfinite);
+    if (orig.merged)
         vt_cli_fail(0, cmd,
                     "note: %s: skipped %zu point(s) that share a lattice position with an earlier "
                     "point (as the encoder did)",
-                    against, c.merged);
+                    against, orig.merged);
     if (c.outside)
         vt_cli_fail(0, cmd, "note: %s: %zu point(s) lie outside the stream's hull, not compared",
                     against, c.outside);
@@ -407,9 +283,8 @@ int vt_cmd_report(int argc, char **argv)
                 strcmp(input, "-") ? input : "stdin", against, c.nrows, c.compared, c.dlinf, c.dl2);
 out:
     vt_decoder_destroy(d);
-    vt_io_grid_free(&g);
-    vt_io_points_free(&pts);
+    vt_cli_original_free(&orig);
     vt_cli_buf_free(&out);
-    free(c.rows), free(c.rec), free(xy), free(z), free(data);
+    free(c.rows), free(c.rec), free(data);
     return code;
 }
