@@ -14,3 +14,18 @@ string(TOUPPER "${CMAKE_BUILD_TYPE}" VT_BT)
 target_compile_definitions(vt_bench PRIVATE VT_BENCH_COMMIT="${VT_COMMIT}"
   VT_BENCH_SRCDIR="${PROJECT_SOURCE_DIR}"
   VT_BENCH_FLAGS="${CMAKE_BUILD_TYPE} ${CMAKE_C_FLAGS_${VT_BT}} -ffp-contract=off")
+# vt-haar: the Haar-wavelet baseline of docs/RESULTS.md (tests/bench/results.sh).
+add_executable(vt_haar haar_baseline.c)
+set_target_properties(vt_haar PROPERTIES OUTPUT_NAME vt-haar)
+target_link_libraries(vt_haar PRIVATE m)
+target_compile_options(vt_haar PRIVATE ${VT_WARNINGS})
+find_package(zstd CONFIG QUIET)
+if(TARGET zstd::libzstd_shared)
+  target_link_libraries(vt_haar PRIVATE zstd::libzstd_shared)
+  target_compile_definitions(vt_haar PRIVATE VT_HAAR_ZSTD)
+elseif(TARGET zstd::libzstd_static)
+  target_link_libraries(vt_haar PRIVATE zstd::libzstd_static)
+  target_compile_definitions(vt_haar PRIVATE VT_HAAR_ZSTD)
+else()
+  message(STATUS "voroterra: libzstd not found, vt-haar without --coder zstd")
+endif()
