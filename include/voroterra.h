@@ -10,6 +10,7 @@
 #include "voroterra/stream.h"
 #include "voroterra/decoder.h"
 #include "voroterra/io.h"
+#include "voroterra/geo.h"
 #include "voroterra/vtk.h"
 
 #endif

@@ -45,7 +45,16 @@ if(VT_HAVE_EXR)
 else()
   target_sources(voroterra PRIVATE io/exr_none.c) # .exr gives a clear "no OpenEXR" error
 endif()
+# GeographicLib projections (voroterra/geo.h): the C++ shim over UTMUPS,
+# TransverseMercator, Geodesic and Ellipsoid; the record and ratio code is plain C
+target_sources(voroterra PRIVATE io/geo.c)
 if(VT_HAVE_GEO)
+  target_sources(voroterra PRIVATE io/geo_shim.cpp)
+  target_link_libraries(voroterra PRIVATE PkgConfig::GEOGRAPHICLIB)
+  list(APPEND VT_FEATURE_DEFS VT_HAVE_GEO=1)
+else()
+  # the same API, failing with VT_E_UNSUPPORTED and a message naming libgeographiclib-dev
+  target_sources(voroterra PRIVATE io/geo_none.c)
 endif()
 if(VT_HAVE_VTK)
   # VTK XML writers for ParaView (voroterra/vtk.h): the C++ shim
@@ -68,7 +77,7 @@ if(VT_LIBM)
 endif()
 
 add_executable(voroterra_cli cli/main.c cli/cli_util.c cli/cmd_triangulate.c cli/cmd_compress.c
-  cli/cmd_decode.c cli/cmd_info.c cli/cmd_report.c)
+  cli/cmd_decode.c cli/cmd_info.c cli/cmd_report.c cli/cli_geo.c)
 target_include_directories(voroterra_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 set_target_properties(voroterra_cli PROPERTIES OUTPUT_NAME voroterra)
 target_link_libraries(voroterra_cli PRIVATE voroterra vt_datagen)

@@ -7,6 +7,7 @@
 #include <stdio.h>
 
 #include "voroterra/decoder.h"
+#include "voroterra/geo.h"
 #include "voroterra/hierarchy.h"
 #include "voroterra/io.h"
 
@@ -146,11 +147,74 @@ int vt_cli_original_match(const char *cmd, struct vt_cli_original *o, const char
 
 void vt_cli_original_free(struct vt_cli_original *o);
 
+/* ---- cli_geo.c: geographic coordinates (voroterra/geo.h, docs/IO.md) ----------- */
+
+/* A --crs request: lonlat (choose the projection from the data), utm:ZONE[n|s],
+ * ups:n|s, tm (centred on the data) or tm:LON0. */
+struct vt_cli_crs {
+    int given;               /* --crs was given */
+    int forced;              /* a projection was named */
+    struct vt_geo_proj proj; /* forced: it (north -1 = from the data, TM lon0 NaN = centred) */
+    const char *spec;        /* the option's text */
+};
+
+/* Parse --crs SPEC (also: fail when this build has no GeographicLib).  @return 0, or the
+ * exit code after printing the error. */
+int vt_cli_parse_crs(const char *cmd, const char *spec, struct vt_cli_crs *out);
+
+/* The geographic side of one command: the record, and for projected scattered input the
+ * plane origin of the rounded positions (x = ox + lattice offset). */
+struct vt_cli_geo {
+    struct vt_georef ref;
+    int project; /* coordinates are a projection of lon/lat input */
+    double ox, oy;
+    char text[1024]; /* the record's text ("" = none) */
+};
+
+/*
+ * compress, scattered input with --crs: p holds lon lat; project it in place (choose the
+ * projection, round to the metric step of vt_geo_lattice_step), leaving offsets from
+ * (g->ox, g->oy) for vt_io_quantise, and make the record.  A note on stderr unless quiet.
+ * @return 0 or the exit code after printing the error.
+ */
+int vt_cli_geo_points(const char *cmd, const char *input, const struct vt_cli_crs *crs,
+                      struct vt_points *p, struct vt_cli_geo *g, int quiet);
+
+/* compress, a grid with --crs lonlat: ground spacing at its centre, prm->grid_sx/sy, the
+ * record, a note unless quiet.  @return 0 or the exit code. */
+int vt_cli_geo_grid(const char *cmd, const char *input, const struct vt_cli_crs *crs,
+                    const struct vt_grid *gr, struct vt_hierarchy_params *prm,
+                    struct vt_cli_geo *g, int quiet);
+
+/* compress: the plane origin and the record into the stream geometry (g is retained:
+ * geo->georef points into it). */
+void vt_cli_geo_geometry(const struct vt_cli_geo *g, struct vt_stream_geometry *geo);
+
+/* decode, report: parse a stream's record (text from vt_decoder_georef).  A record this
+ * version cannot use is an error when need is set or it says input=lonlat, else ignored
+ * (plain coordinates).  @return 0 or the exit code. */
+int vt_cli_geo_stream(const char *cmd, const char *input, const char *text, int need,
+                      struct vt_cli_geo *g);
+
+/* lon/lat xy[2n] to the stream's plane, in place, rounded to the record's step on the
+ * stream's lattice as compress placed its points (no-op unless g->project).  what names
+ * the points' file.  @return 0 or the exit code. */
+int vt_cli_geo_to_plane(const char *cmd, const char *what, const struct vt_cli_geo *g,
+                        const struct vt_stream_geometry *geo, size_t n, double *xy);
+
+/* Plane x[n], y[n] to lon, lat in place (no-op unless g->project).  @return 0 or the
+ * exit code. */
+int vt_cli_geo_to_lonlat(const char *cmd, const char *what, const struct vt_cli_geo *g, size_t n,
+                         double *x, double *y);
+
 int vt_cmd_triangulate(int argc, char **argv);
 int vt_cmd_demo(int argc, char **argv);
 int vt_cmd_compress(int argc, char **argv);
 int vt_cmd_decode(int argc, char **argv);
 int vt_cmd_info(int argc, char **argv);
 int vt_cmd_report(int argc, char **argv);
+int vt_cmd_render(int argc, char **argv);
+int vt_cmd_plot(int argc, char **argv);
+int vt_cmd_export(int argc, char **argv);
 
 #endif
