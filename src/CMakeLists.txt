@@ -78,6 +78,7 @@ endif()
 
 add_executable(voroterra_cli cli/main.c cli/cli_util.c cli/cmd_triangulate.c cli/cmd_compress.c
   cli/cmd_decode.c cli/cmd_info.c cli/cmd_report.c cli/cli_geo.c)
+target_sources(voroterra_cli PRIVATE cli/cmd_export.c) # VTK files (voroterra/vtk.h)
 target_include_directories(voroterra_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 set_target_properties(voroterra_cli PROPERTIES OUTPUT_NAME voroterra)
 target_link_libraries(voroterra_cli PRIVATE voroterra vt_datagen)

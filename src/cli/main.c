@@ -65,6 +65,7 @@ static void usage(FILE *f)
                "  decode        decode a progressive stream (.vtz) to a chosen level: float32\n"
                "                grid + json sidecar, or x y z text; optionally its sites\n"
                "  demo          triangulate the embedded default terrain and print statistics\n"
+               "  export        one level of a stream as VTK files for ParaView\n"
                "  info          print a stream's header and level table, and how many levels\n"
                "                are complete\n"
                "  report        recompute a stream's error table per level against the\n"
@@ -106,6 +107,8 @@ int main(int argc, char **argv)
         return vt_cmd_report(argc - 1, argv + 1);
     if (!strcmp(cmd, "demo"))
         return vt_cmd_demo(argc - 1, argv + 1);
+    if (!strcmp(cmd, "export"))
+        return vt_cmd_export(argc - 1, argv + 1);
     vt_cli_fail(VT_EXIT_USAGE, NULL, "unknown command '%s'", cmd);
     usage(stderr);
     return VT_EXIT_USAGE;

@@ -315,6 +315,18 @@ struct TempFile {
     }
 };
 
+/* vtkErrorCode's text, without linking vtkCommonMisc for it. */
+const char *error_text(unsigned long code)
+{
+    switch (code) {
+    case vtkErrorCode::NoError: return "the VTK writer failed";
+    case vtkErrorCode::CannotOpenFileError: return "cannot open the file";
+    case vtkErrorCode::OutOfDiskSpaceError: return "no space left on the device";
+    case vtkErrorCode::NoFileNameError: return "no file name";
+    default: return "VTK could not write the file";
+    }
+}
+
 int write_with(vtkXMLWriter *w, vtkDataObject *data, const char *path, char *err, size_t cap)
 {
     TempFile tmp;
@@ -338,9 +350,7 @@ int write_with(vtkXMLWriter *w, vtkDataObject *data, const char *path, char *err
     int ok = w->Write();
     unsigned long code = w->GetErrorCode();
     if (ok != 1 || code != vtkErrorCode::NoError) {
-        const char *what = code != vtkErrorCode::NoError
-                               ? vtkErrorCode::GetStringFromErrorCode(code)
-                               : "the VTK writer failed";
+        const char *what = error_text(code);
         if (!catcher->first.empty())
             return fail(err, cap, VT_E_IO, "%s: write error: %s (%s)", path, what,
                         catcher->first.c_str());
