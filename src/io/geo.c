@@ -394,6 +394,8 @@ int vt_georef_parse(const char *text, struct vt_georef *g, char *err, size_t err
     badval:
         return bad(err, errcap, VT_E_CORRUPT, "georeference record: bad %s '%s'", key, val);
     }
+    if (line == 0)
+        return VT_OK; /* an empty record: no georeference */
     if (!(seen & (1ul << K_CRS)))
         return bad(err, errcap, VT_E_CORRUPT, "georeference record: no crs");
     if (!strcmp(crs, "utm")) {

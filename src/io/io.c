@@ -5,6 +5,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "voroterra/io.h"
 #include "voroterra/delaunay.h"
+#include "io/io_internal.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -15,7 +16,10 @@
 #include <string.h>
 #include <unistd.h>
 
-static int fail(char *err, size_t cap, int code, const char *fmt, ...)
+#define fail vt__io_fail
+#define slurp vt__io_slurp
+
+int vt__io_fail(char *err, size_t cap, int code, const char *fmt, ...)
 {
     va_list ap;
     if (err && cap) {
@@ -26,7 +30,7 @@ static int fail(char *err, size_t cap, int code, const char *fmt, ...)
     return code;
 }
 
-static char *slurp(const char *path, size_t *len, char *err, size_t cap, int *status)
+char *vt__io_slurp(const char *path, size_t *len, char *err, size_t cap, int *status)
 {
     FILE *f = strcmp(path, "-") ? fopen(path, "rb") : stdin;
     char *buf = NULL;

@@ -15,3 +15,9 @@ vt_unit_test(test_hierarchy)
 vt_unit_test(test_alloc)
 vt_unit_test(test_rangecoder)
 vt_unit_test(test_stream)
+vt_unit_test(test_geo)
+# the projection checks need GeographicLib in the library; without it test_geo checks
+# the plain-C parts and that the stubs name the missing library
+if(VT_HAVE_GEO)
+  target_compile_definitions(test_geo PRIVATE VT_HAVE_GEO=1)
+endif()
