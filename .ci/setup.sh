@@ -9,10 +9,11 @@ cd "$(dirname "$0")/.."
 # Debian packages the build and the tests need: the toolchain, then the file-format
 # libraries the user named (OpenEXR, GeographicLib, VTK; see ../shared/DEPENDENCIES.md)
 # with the tools the tests cross-check against (exrheader, GeoConvert, python3-vtk9),
-# and zstd for the lossless reference in the benchmarks.
+# zstd for the lossless reference in the benchmarks, and libpng for the PNG previews
+# and plots (voroterra render, plot, report --plot).
 pkgs=(cmake make gcc g++ clang libclang-rt-14-dev clang-format git ca-certificates
     pkg-config python3 libopenexr-dev openexr libgeographiclib-dev geographiclib-tools
-    libvtk9-dev python3-vtk9 zstd)
+    libvtk9-dev python3-vtk9 zstd libpng-dev)
 missing=()
 for p in "${pkgs[@]}"; do
     dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")

@@ -65,6 +65,13 @@ else()
   # the same API, failing with VT_E_UNSUPPORTED and a message naming libvtk9-dev
   target_sources(voroterra PRIVATE io/vtk_none.c)
 endif()
+# PNG previews and plots (voroterra render, report --plot, plot): libpng's simplified
+# API; without it the same functions fail with a message naming libpng-dev
+target_sources(voroterra PRIVATE io/png_out.c)
+if(VT_HAVE_PNG)
+  target_link_libraries(voroterra PRIVATE PNG::PNG)
+  list(APPEND VT_FEATURE_DEFS VT_HAVE_PNG=1)
+endif()
 target_compile_definitions(voroterra PRIVATE ${VT_FEATURE_DEFS})
 if(BUILD_SHARED_LIBS)
   target_compile_definitions(voroterra PUBLIC VT_SHARED)
@@ -79,6 +86,8 @@ endif()
 add_executable(voroterra_cli cli/main.c cli/cli_util.c cli/cmd_triangulate.c cli/cmd_compress.c
   cli/cmd_decode.c cli/cmd_info.c cli/cmd_report.c cli/cli_geo.c)
 target_sources(voroterra_cli PRIVATE cli/cmd_export.c) # VTK files (voroterra/vtk.h)
+# previews and charts: render, plot, report --plot (the chart module and its font)
+target_sources(voroterra_cli PRIVATE cli/cmd_render.c cli/cmd_plot.c cli/plot.c cli/plot_font.c)
 target_include_directories(voroterra_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 set_target_properties(voroterra_cli PROPERTIES OUTPUT_NAME voroterra)
 target_link_libraries(voroterra_cli PRIVATE voroterra vt_datagen)

@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "cli/cli.h"
+#include "cli/plot.h"
 #include "voroterra/decoder.h"
 #include "voroterra/delaunay.h"
 #include "voroterra/io.h"
@@ -20,7 +21,8 @@ static void report_usage(FILE *f)
 {
     fprintf(
         f, "usage: voroterra report IN.vtz --against ORIGINAL [--size WxH]\n"
-           "                        [--report -|FILE.md|FILE.csv|FILE.json] [--quiet]\n"
+           "                        [--report -|FILE.md|FILE.csv|FILE.json]\n"
+           "                        [--plot FILE.svg|FILE.png] [--quiet]\n"
            "\n"
            "Decode every level of the progressive stream IN.vtz ('-' = stdin), evaluate its\n"
            "reconstruction at the original samples and print, per level:\n"
@@ -38,6 +40,9 @@ static void report_usage(FILE *f)
            "                      non-finite z are skipped and counted)\n"
            "  --size WxH          grid size of a bare .f32 (overrides any .json)\n"
            "  --report -|FILE.md|FILE.csv|FILE.json  where the table goes (default: stdout, md)\n"
+           "  --plot FILE.svg|FILE.png  also draw the table: E₂ %% and E∞ %% against tiles on\n"
+           "                      log-log axes, titled with the data set's name (zero errors\n"
+           "                      cannot be drawn on a log axis and are left out, with a note)\n"
            "  --quiet             no comparison line on stderr\n"
            "\n"
            "Exit status: 0 ok, 1 usage, 2 data or I/O error (a stream that does not decode\n"
@@ -158,15 +163,60 @@ static int on_level(void *opaque, vt_decoder *d, size_t level)
     return 0;
 }
 
+/* The error-vs-tiles chart of the table (--plot): E₂ and E∞ in percent against tiles,
+ * log-log, as the bytes of FILE.svg or FILE.png. */
+static int error_plot(const struct ctx *c, const char *path, uint8_t **bytes, size_t *len)
+{
+    double *x = malloc((c->nrows + 1) * sizeof *x), *y2 = malloc((c->nrows + 1) * sizeof *y2);
+    double *yi = malloc((c->nrows + 1) * sizeof *yi);
+    struct vt_cli_series ser[2];
+    struct vt_cli_chart ch;
+    char title[160], name[96], err[1024];
+    size_t k, skipped = 0;
+    int st, code = VT_EXIT_OK;
+    if (!x || !y2 || !yi) {
+        code = vt_cli_fail(VT_EXIT_DATA, cmd, "%s: out of memory", path);
+        goto out;
+    }
+    for (k = 0; k < c->nrows; k++)
+        x[k] = (double)c->rows[k].tiles, y2[k] = c->rows[k].l2_pct, yi[k] = c->rows[k].linf_pct;
+    if (c->info.geo.name[0]) {
+        snprintf(name, sizeof name, "%s", c->info.geo.name);
+    } else {
+        const char *b = strcmp(c->input, "-") ? strrchr(c->input, '/') : NULL;
+        snprintf(name, sizeof name, "%s", !strcmp(c->input, "-") ? "stdin" : b ? b + 1 : c->input);
+        if (vt_cli_ends_with(name, ".vtz"))
+            name[strlen(name) - 4] = 0;
+    }
+    snprintf(title, sizeof title, "%s: error vs tiles", name);
+    ser[0].name = "E₂ %", ser[0].n = c->nrows, ser[0].x = x, ser[0].y = y2;
+    ser[1].name = "E∞ %", ser[1].n = c->nrows, ser[1].x = x, ser[1].y = yi;
+    memset(&ch, 0, sizeof ch);
+    ch.title = title, ch.xlabel = "tiles", ch.ylabel = "error, % of amplitude";
+    ch.logx = ch.logy = 1;
+    ch.nseries = 2, ch.series = ser;
+    st = vt_cli_chart_encode(&ch, path, bytes, len, &skipped, err, sizeof err);
+    if (st != VT_OK) {
+        code = vt_cli_fail(VT_EXIT_DATA, cmd, "%s", err);
+        goto out;
+    }
+    if (skipped)
+        vt_cli_fail(0, cmd, "note: %s: %zu zero error(s) not drawn on the log axis", path, skipped);
+out:
+    free(x), free(y2), free(yi);
+    return code;
+}
+
 int vt_cmd_report(int argc, char **argv)
 {
-    const char *input = NULL, *against = NULL, *report = "-";
+    const char *input = NULL, *against = NULL, *report = "-", *plot = NULL;
     unsigned long w = 0, h = 0;
     int a, quiet = 0, code = VT_EXIT_OK, st;
     struct vt_cli_original orig;
     struct ctx c;
     size_t len = 0;
-    uint8_t *data = NULL;
+    uint8_t *data = NULL, *pbytes = NULL;
+    size_t plen = 0;
     vt_decoder *d = NULL;
     struct vt_cli_buf out = { NULL, 0, 0 };
     char err[1024];
@@ -192,6 +242,11 @@ int vt_cmd_report(int argc, char **argv)
                 return vt_cli_fail(VT_EXIT_USAGE, cmd,
                                    "--report needs -, FILE.md, FILE.csv or FILE.json");
             report = v;
+            a++;
+        } else if (!strcmp(o, "--plot")) {
+            if (!v || !vt_cli_chart_path_ok(v))
+                return vt_cli_fail(VT_EXIT_USAGE, cmd, "--plot needs FILE.svg or FILE.png");
+            plot = v;
             a++;
         } else if (!strcmp(o, "--quiet") || !strcmp(o, "-q")) {
             quiet = 1;
@@ -255,7 +310,19 @@ int vt_cmd_report(int argc, char **argv)
         code = vt_cli_fail(VT_EXIT_DATA, cmd, "out of memory");
         goto out;
     }
-    if ((st = vt_io_write_atomic(report, out.p, out.len, err, sizeof err)) != VT_OK) {
+    if (plot) {
+        /* the table and its plot are written together: both or neither */
+        const char *paths[2] = { report, plot };
+        const void *bufs[2];
+        size_t lens[2];
+        if ((code = error_plot(&c, plot, &pbytes, &plen)) != VT_EXIT_OK)
+            goto out;
+        bufs[0] = out.p, bufs[1] = pbytes, lens[0] = out.len, lens[1] = plen;
+        st = vt_io_write_atomic_n(2, paths, bufs, lens, err, sizeof err);
+    } else {
+        st = vt_io_write_atomic(report, out.p, out.len, err, sizeof err);
+    }
+    if (st != VT_OK) {
         code = vt_cli_fail(VT_EXIT_DATA, cmd, "%s", err);
         goto out;
     }
@@ -285,6 +352,6 @@ out:
     vt_decoder_destroy(d);
     vt_cli_original_free(&orig);
     vt_cli_buf_free(&out);
-    free(c.rows), free(c.rec), free(data);
+    free(c.rows), free(c.rec), free(data), free(pbytes);
     return code;
 }

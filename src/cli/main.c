@@ -68,8 +68,11 @@ static void usage(FILE *f)
                "  export        one level of a stream as VTK files for ParaView\n"
                "  info          print a stream's header and level table, and how many levels\n"
                "                are complete\n"
+               "  plot          draw columns of a CSV table as a line chart (SVG or PNG)\n"
                "  report        recompute a stream's error table per level against the\n"
                "                original input (tiles, errors, bytes, bits/sample, ratio)\n"
+               "  render        hillshaded PNG preview of a stream level or an original\n"
+               "                raster, optionally with its Voronoi tiles\n"
                "  triangulate   build a Delaunay triangulation of a generated point set,\n"
                "                self-check it and print statistics\n"
                "  help          this text\n"
@@ -107,6 +110,10 @@ int main(int argc, char **argv)
         return vt_cmd_report(argc - 1, argv + 1);
     if (!strcmp(cmd, "demo"))
         return vt_cmd_demo(argc - 1, argv + 1);
+    if (!strcmp(cmd, "render"))
+        return vt_cmd_render(argc - 1, argv + 1);
+    if (!strcmp(cmd, "plot"))
+        return vt_cmd_plot(argc - 1, argv + 1);
     if (!strcmp(cmd, "export"))
         return vt_cmd_export(argc - 1, argv + 1);
     vt_cli_fail(VT_EXIT_USAGE, NULL, "unknown command '%s'", cmd);

@@ -466,6 +466,9 @@ const char *vt_io_features(void)
 #ifdef VT_HAVE_VTK
                               " vtk"
 #endif
+#ifdef VT_HAVE_PNG
+                              " png"
+#endif
         ;
     return all[0] ? all + 1 : all;
 }
