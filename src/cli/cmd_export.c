@@ -72,9 +72,12 @@ static void export_usage(FILE *f)
         "Tile ownership is the library's: a sample belongs to its nearest site, ties to the\n"
         "site with the smallest lattice (x, y).  Within a level the stream orders sites by\n"
         "position, so rank orders importance only from one level to the next.  Field data:\n"
-        "level and tiles of the export, and for grid streams lattice_scale = (sx, sy), the\n"
-        "lattice point (c*sx, r*sy) of column c, row r.  Exit status: 0 ok, 1 usage, 2 data\n"
-        "or I/O error (also: a build without VTK); on failure no output file is written.\n");
+        "level and tiles of the export; grid streams: lattice_scale = (sx, sy), column c,\n"
+        "row r lie at lattice point (c*sx, r*sy); scattered: lattice = (x0, y0, step),\n"
+        "lattice point (X, Y) at (x0 + X*step, y0 + Y*step).\n"
+        "\n"
+        "Exit status: 0 ok, 1 usage, 2 data or I/O error (also: a build without VTK); on\n"
+        "failure no output file is written.\n");
 }
 
 struct opts {
@@ -242,21 +245,30 @@ static struct vt_vtk_array arr(const char *name, int type, uint32_t ncomp, size_
     return a;
 }
 
-/* Field data of every file: the level exported, its number of tiles and (grids) the
- * lattice scale.  fd[3] and v[4] belong to the caller. */
-static struct vt_vtk_attributes field_data(const struct level *L, struct vt_vtk_array *fd,
-                                           int64_t *v)
+/* Field data of every file: the level exported and its number of tiles; grids: the
+ * lattice scale (sx, sy) (column c, row r at lattice point (c*sx, r*sy)); scattered: the
+ * lattice (x0, y0, step) (lattice point (X, Y) at x0 + X*step, y0 + Y*step). */
+struct field_store {
+    struct vt_vtk_array a[3];
+    int64_t v[4];
+    double lat[3];
+};
+
+static struct vt_vtk_attributes field_data(const struct level *L, struct field_store *s)
 {
-    struct vt_vtk_attributes a;
+    struct vt_vtk_attributes at;
     size_t n = 0;
-    v[0] = (int64_t)L->index, v[1] = (int64_t)L->nsites;
-    v[2] = (int64_t)L->sx, v[3] = (int64_t)L->sy;
-    fd[n++] = arr("level", VT_VTK_INT64, 1, 1, &v[0]);
-    fd[n++] = arr("tiles", VT_VTK_INT64, 1, 1, &v[1]);
+    s->v[0] = (int64_t)L->index, s->v[1] = (int64_t)L->nsites;
+    s->v[2] = (int64_t)L->sx, s->v[3] = (int64_t)L->sy;
+    s->lat[0] = L->info.geo.x0, s->lat[1] = L->info.geo.y0, s->lat[2] = L->info.geo.dx;
+    s->a[n++] = arr("level", VT_VTK_INT64, 1, 1, &s->v[0]);
+    s->a[n++] = arr("tiles", VT_VTK_INT64, 1, 1, &s->v[1]);
     if (L->info.kind == VT_STREAM_GRID)
-        fd[n++] = arr("lattice_scale", VT_VTK_INT64, 2, 1, &v[2]);
-    a.arrays = fd, a.n = n;
-    return a;
+        s->a[n++] = arr("lattice_scale", VT_VTK_INT64, 2, 1, &s->v[2]);
+    else
+        s->a[n++] = arr("lattice", VT_VTK_FLOAT64, 3, 1, s->lat);
+    at.arrays = s->a, at.n = n;
+    return at;
 }
 
 /* ---- --tin ---------------------------------------------------------------------------- */
@@ -264,8 +276,8 @@ static struct vt_vtk_attributes field_data(const struct level *L, struct vt_vtk_
 static int write_tin(const struct level *L, struct out_file *f, size_t *ntri)
 {
     struct vt_vtk_mesh m;
-    struct vt_vtk_array pd[3], fd[3];
-    int64_t fv[4];
+    struct vt_vtk_array pd[3];
+    struct field_store fs;
     uint32_t *tri;
     size_t t;
     char err[1024];
@@ -287,7 +299,7 @@ static int write_tin(const struct level *L, struct out_file *f, size_t *ntri)
     pd[1] = arr("rank", VT_VTK_INT32, 1, 0, L->rank);
     pd[2] = arr("level", VT_VTK_INT32, 1, 0, L->lvl);
     m.point_data.arrays = pd, m.point_data.n = 3;
-    m.field_data = field_data(L, fd, fv);
+    m.field_data = field_data(L, &fs);
     st = vt_vtk_write_polydata(f->tmp, &m, err, sizeof err);
     free(tri);
     return out_done(f, st, err);
@@ -380,8 +392,8 @@ static int write_tiles(const struct level *L, const struct tile_stats *ts, struc
                        double *area_sum)
 {
     struct vt_vtk_mesh m;
-    struct vt_vtk_array cd[7], fd[3];
-    int64_t fv[4];
+    struct vt_vtk_array cd[7];
+    struct field_store fs;
     vt_voronoi *vor = NULL;
     double *xyz = NULL, *area = NULL, *poly = NULL, scale;
     size_t *off = NULL, cap = 0, pcap = 64, total = 0, j, nv, ncd = 0;
@@ -457,7 +469,7 @@ static int write_tiles(const struct level *L, const struct tile_stats *ts, struc
         cd[ncd++] = arr("einf", VT_VTK_FLOAT64, 1, 0, ts->einf);
     }
     m.cell_data.arrays = cd, m.cell_data.n = ncd;
-    m.field_data = field_data(L, fd, fv);
+    m.field_data = field_data(L, &fs);
     st = vt_vtk_write_polydata(f->tmp, &m, err, sizeof err);
     code = out_done(f, st, err);
     goto out;
@@ -481,8 +493,8 @@ static int write_grid(const struct level *L, const struct raster *ra, const doub
                       const float *orig, struct out_file *f)
 {
     struct vt_vtk_image im;
-    struct vt_vtk_array pd[2], fd[3];
-    int64_t fv[4];
+    struct vt_vtk_array pd[2];
+    struct field_store fs;
     size_t n = (size_t)ra->w * ra->h, r, c;
     float *hgt, *err_ = NULL;
     char err[1024];
@@ -515,7 +527,7 @@ static int write_grid(const struct level *L, const struct raster *ra, const doub
     pd[0] = arr("height", VT_VTK_FLOAT32, 1, 0, hgt);
     pd[1] = arr("error", VT_VTK_FLOAT32, 1, 0, err_);
     im.point_data.arrays = pd, im.point_data.n = orig ? 2 : 1;
-    im.field_data = field_data(L, fd, fv);
+    im.field_data = field_data(L, &fs);
     st = vt_vtk_write_image(f->tmp, &im, err, sizeof err);
     free(hgt), free(err_);
     return out_done(f, st, err);
@@ -529,8 +541,9 @@ static int write_points(const struct level *L, size_t n, const double *xy, const
                         const double *zo, int index, struct out_file *f, size_t *nwritten)
 {
     struct vt_vtk_mesh m;
-    struct vt_vtk_array pd[3], fd[3];
-    int64_t fv[4], *idx;
+    struct vt_vtk_array pd[3];
+    struct field_store fs;
+    int64_t *idx;
     double *xyz, *h, *e;
     uint32_t *conn;
     size_t k, j = 0, npd = 0;
@@ -564,7 +577,7 @@ static int write_points(const struct level *L, size_t n, const double *xy, const
     if (index)
         pd[npd++] = arr("index", VT_VTK_INT64, 1, 0, idx);
     m.point_data.arrays = pd, m.point_data.n = npd;
-    m.field_data = field_data(L, fd, fv);
+    m.field_data = field_data(L, &fs);
     st = vt_vtk_write_polydata(f->tmp, &m, err, sizeof err);
     free(xyz), free(h), free(e), free(idx), free(conn);
     *nwritten = j;
@@ -695,7 +708,7 @@ int vt_cmd_export(int argc, char **argv)
     struct vt_points at;
     struct out_file files[4];
     struct vt_stream_level lv;
-    struct vt_cli_buf summary = { NULL, 0, 0 };
+    struct vt_cli_buf summary = { NULL, 0, 0 }, notes = { NULL, 0, 0 };
     vt_decoder *d = NULL;
     uint8_t *data = NULL;
     double *rec = NULL, *grid_rec = NULL, *pxy = NULL;
@@ -806,11 +819,12 @@ int vt_cmd_export(int argc, char **argv)
             goto out;
         vt_cli_buf_printf(&summary, "; %zu tiles (area %.6g) -> %s", L.nsites, area, o.tiles);
         if (!have_orig)
-            vt_cli_fail(0, cmd,
-                        "note: tile residuals (e2, einf)%s need --against ORIGINAL; %s has "
-                        "site, level, height, area%s",
-                        L.info.kind == VT_STREAM_GRID ? "" : " and sample counts", o.tiles,
-                        L.info.kind == VT_STREAM_GRID ? ", samples" : "");
+            vt_cli_buf_printf(&notes,
+                              "voroterra export: note: tile residuals (e2, einf)%s need --against "
+                              "ORIGINAL; %s has "
+                              "site, level, height, area%s\n",
+                              L.info.kind == VT_STREAM_GRID ? "" : " and sample counts", o.tiles,
+                              L.info.kind == VT_STREAM_GRID ? ", samples" : "");
     }
     if (o.grid) {
         struct raster ra;
@@ -852,15 +866,17 @@ int vt_cmd_export(int argc, char **argv)
                 goto out;
             }
             if (nout)
-                vt_cli_fail(0, cmd,
-                            "note: %zu of %zu raster nodes lie outside the sites' hull "
-                            "(NaN)",
-                            nout, n);
+                vt_cli_buf_printf(
+                    &notes,
+                    "voroterra export: note: %zu of %zu raster nodes lie outside the sites' hull "
+                    "(NaN)\n",
+                    nout, n);
             if (have_orig)
-                vt_cli_fail(0, cmd,
-                            "note: %s has no error array: it needs the original's own samples "
-                            "(no --raster)",
-                            o.grid);
+                vt_cli_buf_printf(&notes,
+                                  "voroterra export: note: %s has no error array: it needs the "
+                                  "original's own samples "
+                                  "(no --raster)\n",
+                                  o.grid);
         }
         if ((code = out_init(&files[nfiles++], o.grid)) != VT_EXIT_OK ||
             (code = write_grid(&L, &ra, grid_rec, og, &files[nfiles - 1])) != VT_EXIT_OK)
@@ -895,9 +911,10 @@ int vt_cmd_export(int argc, char **argv)
             if (code != VT_EXIT_OK)
                 goto out;
             if (nout)
-                vt_cli_fail(0, cmd,
-                            "note: %s: %zu of %zu points lie outside the sites' hull, left out",
-                            o.at, nout, n);
+                vt_cli_buf_printf(&notes,
+                                  "voroterra export: note: %s: %zu of %zu points lie outside the "
+                                  "sites' hull, left out\n",
+                                  o.at, nout, n);
         } else {
             if ((code = out_init(&files[nfiles++], o.points)) != VT_EXIT_OK ||
                 (code = write_points(&L, orig.n, orig.xy, rec, orig.z, 0, &files[nfiles - 1],
@@ -908,16 +925,21 @@ int vt_cmd_export(int argc, char **argv)
     }
     if (have_orig && !orig.grid) {
         if (orig.nonfinite)
-            vt_cli_fail(0, cmd, "note: %s: skipped %zu point(s) with a non-finite z (no-data)",
-                        o.against, orig.nonfinite);
+            vt_cli_buf_printf(
+                &notes,
+                "voroterra export: note: %s: skipped %zu point(s) with a non-finite z (no-data)\n",
+                o.against, orig.nonfinite);
         if (orig.merged)
-            vt_cli_fail(0, cmd,
-                        "note: %s: skipped %zu point(s) that share a lattice position with an "
-                        "earlier point (as the encoder did)",
-                        o.against, orig.merged);
+            vt_cli_buf_printf(&notes,
+                              "voroterra export: note: %s: skipped %zu point(s) that share a "
+                              "lattice position with an "
+                              "earlier point (as the encoder did)\n",
+                              o.against, orig.merged);
         if (noutside)
-            vt_cli_fail(0, cmd, "note: %s: %zu point(s) lie outside the stream's hull, left out",
-                        o.against, noutside);
+            vt_cli_buf_printf(&notes,
+                              "voroterra export: note: %s: %zu point(s) lie outside the stream's "
+                              "hull, left out\n",
+                              o.against, noutside);
     }
 
     /* every file complete: into place together */
@@ -929,6 +951,8 @@ int vt_cmd_export(int argc, char **argv)
         } else {
             files[i].written = 0;
         }
+    if (notes.p)
+        fputs(notes.p, stderr);
     if (!o.quiet && summary.p)
         fprintf(stderr, "%s\n", summary.p);
 out:
@@ -944,7 +968,7 @@ out:
     level_free(&L);
     vt_cli_original_free(&orig);
     vt_io_points_free(&at);
-    vt_cli_buf_free(&summary);
+    vt_cli_buf_free(&summary), vt_cli_buf_free(&notes);
     vt_decoder_destroy(d);
     return code;
 }

@@ -21,3 +21,6 @@ vt_unit_test(test_geo)
 if(VT_HAVE_GEO)
   target_compile_definitions(test_geo PRIVATE VT_HAVE_GEO=1)
 endif()
+# VTK writers (voroterra/vtk.h); tests/cli/vtk_test.sh reads its files back with VTK
+vt_unit_test(test_io_vtk)
+set_tests_properties(test_io_vtk PROPERTIES ENVIRONMENT VTK_SMP_BACKEND_IN_USE=Sequential)
