@@ -130,7 +130,7 @@ int vt_cli_geo_points(const char *cmd, const char *input, const struct vt_cli_cr
     g->ref.crs = proj.kind;
     g->ref.proj = proj;
     g->ref.input_lonlat = 1;
-    g->ref.lon_ref = lon_ref;
+    g->ref.lon_ref = nearbyint(lon_ref * 1e9) / 1e9; /* a reference only: short text */
     g->ref.decimals = exact ? dec : -1;
     g->ref.step_m = step;
     if ((r = format_record(cmd, input, g)) != VT_EXIT_OK)
@@ -191,9 +191,14 @@ int vt_cli_geo_grid(const char *cmd, const char *input, const struct vt_cli_crs 
     prm->grid_sx = sx, prm->grid_sy = sy;
     g->ref.crs = VT_GEO_LONLAT;
     g->ref.input_lonlat = 1;
-    g->ref.center_lon = clon, g->ref.center_lat = clat;
-    g->ref.dx_m = dxm, g->ref.dy_m = dym;
-    g->ref.sx = sx, g->ref.sy = sy, g->ref.ratio_error = rerr;
+    /* informative figures, rounded so that the record stays short: nanodegrees,
+     * micrometres, three digits of the error */
+    g->ref.center_lon = nearbyint(clon * 1e9) / 1e9,
+    g->ref.center_lat = nearbyint(clat * 1e9) / 1e9;
+    g->ref.dx_m = nearbyint(dxm * 1e6) / 1e6, g->ref.dy_m = nearbyint(dym * 1e6) / 1e6;
+    g->ref.sx = sx, g->ref.sy = sy;
+    snprintf(a, sizeof a, "%.3g", rerr);
+    g->ref.ratio_error = strtod(a, NULL);
     if ((r = format_record(cmd, input, g)) != VT_EXIT_OK)
         return r;
     if (!quiet) {

@@ -421,6 +421,15 @@ int vt_cli_original_match(const char *cmd, struct vt_cli_original *o, const char
         }
         return VT_EXIT_OK;
     }
+    {
+        /* a stream of lon/lat points (compress --crs): its original is lon/lat too */
+        struct vt_cli_geo g;
+        int code = vt_cli_geo_stream(cmd, input, vt_decoder_georef(d), 0, &g);
+        if (code == VT_EXIT_OK)
+            code = vt_cli_geo_to_plane(cmd, o->path, &g, &info.geo, o->n, o->xy);
+        if (code != VT_EXIT_OK)
+            return code;
+    }
     if (snap_points(o, &info.geo))
         return vt_cli_fail(VT_EXIT_DATA, cmd, "out of memory");
     return VT_EXIT_OK;

@@ -42,6 +42,14 @@ static void compress_usage(FILE *f)
             "\n"
             "  -o OUT.vtz         the stream ('-' = stdout)\n"
             "  --size WxH         grid size of a bare .f32 (overrides any .json)\n"
+            "  --crs lonlat|utm:ZONE[n|s]|ups:n|s|tm[:LON0]  the input is geographic\n"
+            "                     (WGS84, GeographicLib): .xyz 'lon lat z' points are projected\n"
+            "                     to a plane - lonlat: UTM of the centroid's zone, UPS near the\n"
+            "                     poles, or a transverse Mercator centred on sets that span\n"
+            "                     zones; or the named one - and put on a metric lattice (from\n"
+            "                     the input's decimals, 1 mm without); a lon/lat grid (--crs\n"
+            "                     lonlat only) gets tiles in true ground proportions.  The\n"
+            "                     projection is recorded in the stream (docs/IO.md)\n"
             "  --tiles N          stop at N tiles (sites)\n"
             "  --rms E[%%]         stop when E2 <= E percent of the amplitude\n"
             "  --max-error E[%%]   stop when Einf <= E percent of the amplitude\n"
@@ -212,7 +220,11 @@ int vt_cmd_compress(int argc, char **argv)
     uint8_t *stream = NULL;
     size_t slen = 0;
     struct vt_stream_level_stats *stats = NULL;
+    struct vt_cli_crs crs;
+    struct vt_cli_geo cg;
 
+    memset(&crs, 0, sizeof crs);
+    memset(&cg, 0, sizeof cg);
     memset(&g, 0, sizeof g);
     memset(&pts, 0, sizeof pts);
     vt_hierarchy_params_default(&prm);
@@ -230,6 +242,12 @@ int vt_cmd_compress(int argc, char **argv)
         } else if (!strcmp(o, "--size")) {
             if (vt_cli_parse_wxh(v, VT_COORD_MAX, &w, &hh))
                 return vt_cli_fail(VT_EXIT_USAGE, cmd, "--size needs WxH, e.g. 336x459");
+            a++;
+        } else if (!strcmp(o, "--crs")) {
+            if ((r = vt_cli_parse_crs(cmd, v, &crs)) != VT_EXIT_OK) {
+                free(levels);
+                return r;
+            }
             a++;
         } else if (!strcmp(o, "--tiles")) {
             unsigned long long n;
@@ -330,6 +348,9 @@ int vt_cmd_compress(int argc, char **argv)
             code = vt_cli_fail(VT_EXIT_DATA, cmd, "%s: %zu points, need at least 3", input, pts.n);
             goto out;
         }
+        /* lon/lat: every point (no-data ones too, so that "point N" counts file points) */
+        if (crs.given && (code = vt_cli_geo_points(cmd, input, &crs, &pts, &cg, quiet)))
+            goto out;
         /* no-data points (non-finite z) are skipped before the lattice is chosen, so
          * that they can neither shape it nor displace a valid point at their position */
         for (i = 0; i < pts.n; i++)
@@ -376,6 +397,8 @@ int vt_cmd_compress(int argc, char **argv)
             code = vt_cli_fail(r == VT_E_INVALID ? VT_EXIT_USAGE : VT_EXIT_DATA, cmd, "%s", err);
             goto out;
         }
+        if (crs.given && (code = vt_cli_geo_grid(cmd, input, &crs, &g, &prm, &cg, quiet)))
+            goto out;
         if (set_quant(&prm, quant, quant_pct, stop_given, NULL, g.z, (size_t)g.w * g.h)) {
             code =
                 vt_cli_fail(VT_EXIT_DATA, cmd, "%s: %s (%zu of %zu samples are valid, %zu no-data)",
@@ -427,6 +450,7 @@ int vt_cmd_compress(int argc, char **argv)
             snprintf(geo.name, sizeof geo.name, "%s", g.name);
         else
             snprintf(geo.name, sizeof geo.name, "%.*s", (int)(nb < 63 ? nb : 63), base);
+        vt_cli_geo_geometry(&cg, &geo); /* --crs: plane origin, georeference record */
         stats = calloc(vt_hierarchy_level_count(h) + 1, sizeof *stats);
         if (!stats) {
             code = vt_cli_fail(VT_EXIT_DATA, cmd, "out of memory");
@@ -494,11 +518,19 @@ int vt_cmd_compress(int argc, char **argv)
                 vt_hierarchy_sample(h, ss[i], &x, &y, &zz);
                 zz = vt_hierarchy_site_value(h, i); /* the (quantised) height the site carries */
                 if (scattered)
-                    px = lat.x0 + (double)x * lat.step, py = lat.y0 + (double)y * lat.step;
+                    px = lat.x0 + cg.ox + (double)x * lat.step,
+                    py = lat.y0 + cg.oy + (double)y * lat.step;
                 else /* lattice point -> column, row (grids may be scaled) */
                     px = g.x0 + (double)(x / (int32_t)(prm.grid_sx ? prm.grid_sx : 1)) * g.dx,
                     py = g.y0 - (double)(y / (int32_t)(prm.grid_sy ? prm.grid_sy : 1)) * g.dy;
-                if (vt_cli_buf_xyz(&b, px, py, zz, scattered ? lat.decimals : -1)) {
+                if (cg.project && (code = vt_cli_geo_to_lonlat(cmd, sites, &cg, 1, &px, &py))) {
+                    free(ss), vt_cli_buf_free(&b), vt_cli_buf_free(&tab);
+                    goto out;
+                }
+                if (vt_cli_buf_xyz(&b, px, py, zz,
+                                   cg.project  ? cg.ref.decimals
+                                   : scattered ? lat.decimals
+                                               : -1)) {
                     free(ss), vt_cli_buf_free(&b), vt_cli_buf_free(&tab);
                     code = vt_cli_fail(VT_EXIT_DATA, cmd, "out of memory");
                     goto out;

@@ -22,7 +22,8 @@ static void decode_usage(FILE *f)
 {
     fprintf(f,
             "usage: voroterra decode IN.vtz [--level K | --tiles N] -o OUT.f32|OUT.xyz|-\n"
-            "                        [--grid WxH | --at POINTS.xyz] [--sites SITES.xyz] [--quiet]\n"
+            "                        [--grid WxH | --at POINTS.xyz] [--sites SITES.xyz]\n"
+            "                        [--to lonlat] [--quiet]\n"
             "\n"
             "Decode the progressive stream IN.vtz ('-' = stdin) up to one level and write the\n"
             "Sibson reconstruction of that level.\n"
@@ -45,6 +46,11 @@ static void decode_usage(FILE *f)
             "                     --grid or --at.\n"
             "  --sites FILE.xyz   write the level's sites as 'x y z' (input coordinates, the\n"
             "                     quantised height each carries)\n"
+            "  --to lonlat        streams compressed with --crs from lon/lat points: write\n"
+            "                     the .xyz outputs (-o, --sites) as 'lon lat z' (inverse\n"
+            "                     projection, WGS84; sites with the input's decimals) instead\n"
+            "                     of the stream's plane x y in metres.  On such streams --at\n"
+            "                     always reads lon/lat.  Lon/lat grids are lon/lat already.\n"
             "  --quiet            no summary line on stderr\n"
             "\n"
             "A truncated or damaged stream still decodes to its last complete level: with no\n"
@@ -61,6 +67,7 @@ struct opts {
     unsigned long gw, gh; /* --grid, 0 = none */
     int quiet;
     int out_f32;
+    int to_lonlat; /* --to lonlat */
 };
 
 struct ctx {
@@ -267,6 +274,11 @@ static int parse_args(int argc, char **argv, struct opts *o, int *done)
                 return vt_cli_fail(VT_EXIT_USAGE, cmd, "--sites needs a file name");
             o->sites = v;
             a++;
+        } else if (!strcmp(s, "--to")) {
+            if (!v || strcmp(v, "lonlat"))
+                return vt_cli_fail(VT_EXIT_USAGE, cmd, "--to needs lonlat");
+            o->to_lonlat = 1;
+            a++;
         } else if (!strcmp(s, "--quiet") || !strcmp(s, "-q")) {
             o->quiet = 1;
         } else if (s[0] == '-' && s[1]) {
@@ -320,8 +332,10 @@ int vt_cmd_decode(int argc, char **argv)
     char err[1024], *json_path = NULL;
     int code, st, finished;
     struct raster ra;
+    struct vt_cli_geo cg;
 
     memset(&at, 0, sizeof at);
+    memset(&cg, 0, sizeof cg);
     code = parse_args(argc, argv, &o, &finished);
     if (code != VT_EXIT_OK || finished)
         return code;
@@ -352,6 +366,22 @@ int vt_cmd_decode(int argc, char **argv)
     }
     if (vt_decoder_info(d, &info) != VT_OK) {
         code = vt_cli_fail(VT_EXIT_DATA, cmd, "%s: %s", o.input, vt_cli_decoder_problem(d, st));
+        goto out;
+    }
+    if ((code = vt_cli_geo_stream(cmd, o.input, vt_decoder_georef(d), o.to_lonlat, &cg)))
+        goto out;
+    if (o.to_lonlat && cg.ref.crs == VT_GEO_NONE) {
+        code = vt_cli_fail(VT_EXIT_USAGE, cmd,
+                           "%s has no georeference: --to lonlat needs a stream compressed with "
+                           "--crs",
+                           o.input);
+        goto out;
+    }
+    if (o.to_lonlat && cg.project && o.out_f32 && !o.sites) {
+        code = vt_cli_fail(VT_EXIT_USAGE, cmd,
+                           "--to lonlat converts .xyz outputs; the raster %s stays on the "
+                           "stream's projected grid",
+                           o.out);
         goto out;
     }
     /* The decoder's state is its last complete level: the requested one when decoding
@@ -387,15 +417,21 @@ int vt_cmd_decode(int argc, char **argv)
         }
         for (i = 0; i < n; i++)
             xy[2 * i] = at.x[i], xy[2 * i + 1] = at.y[i];
+        /* on a stream of lon/lat points, POINTS are lon/lat too */
+        if ((code = vt_cli_geo_to_plane(cmd, o.at, &cg, &info.geo, n, xy)))
+            goto out;
         st = n ? vt_decoder_eval_points(d, n, xy, z, &noutside) : VT_OK;
         if (st != VT_OK) {
             code = vt_cli_fail(VT_EXIT_DATA, cmd, "%s: cannot evaluate at these points: %s", o.at,
                                vt_strerror(st));
             goto out;
         }
-        for (i = 0; i < n && code == VT_EXIT_OK; i++)
-            if (vt_cli_buf_xyz(&out, at.x[i], at.y[i], z[i], -1))
+        for (i = 0; i < n && code == VT_EXIT_OK; i++) {
+            int plane = cg.project && !o.to_lonlat; /* else the points as given */
+            if (vt_cli_buf_xyz(&out, plane ? xy[2 * i] : at.x[i], plane ? xy[2 * i + 1] : at.y[i],
+                               z[i], -1))
                 code = vt_cli_fail(VT_EXIT_DATA, cmd, "out of memory");
+        }
         if (code != VT_EXIT_OK)
             goto out;
         if (noutside)
@@ -452,11 +488,14 @@ int vt_cmd_decode(int argc, char **argv)
             uint32_t r, col;
             for (r = 0; r < ra.h && code == VT_EXIT_OK; r++)
                 for (col = 0; col < ra.w; col++) {
-                    double v = z[(size_t)r * ra.w + col];
+                    double v = z[(size_t)r * ra.w + col], px, py;
                     if (isnan(v))
                         continue; /* no-data samples and nodes outside the hull */
-                    if (vt_cli_buf_xyz(&out, ra.x0 + (double)col * ra.dx, ra.y0 - (double)r * ra.dy,
-                                       v, -1)) {
+                    px = ra.x0 + (double)col * ra.dx, py = ra.y0 - (double)r * ra.dy;
+                    if (o.to_lonlat &&
+                        (code = vt_cli_geo_to_lonlat(cmd, o.out, &cg, 1, &px, &py)) != VT_EXIT_OK)
+                        break;
+                    if (vt_cli_buf_xyz(&out, px, py, v, -1)) {
                         code = vt_cli_fail(VT_EXIT_DATA, cmd, "out of memory");
                         break;
                     }
@@ -472,6 +511,8 @@ int vt_cmd_decode(int argc, char **argv)
     if (o.sites) {
         size_t ns = vt_decoder_site_count(d), j;
         int dec = info.kind == VT_STREAM_POINTS && info.geo.decimals >= 0 ? info.geo.decimals : -1;
+        if (cg.project && o.to_lonlat)
+            dec = cg.ref.decimals;
         for (j = 0; j < ns; j++) {
             int32_t lx, ly;
             double x, y, zz;
@@ -480,6 +521,8 @@ int vt_cmd_decode(int argc, char **argv)
                     vt_cli_fail(VT_EXIT_DATA, cmd, "%s: site %zu: %s", o.input, j, vt_strerror(st));
                 goto out;
             }
+            if (o.to_lonlat && (code = vt_cli_geo_to_lonlat(cmd, o.sites, &cg, 1, &x, &y)))
+                goto out;
             if (vt_cli_buf_xyz(&sites, x, y, zz, dec)) {
                 code = vt_cli_fail(VT_EXIT_DATA, cmd, "out of memory");
                 goto out;

@@ -9,6 +9,7 @@
 
 #include "cli/cli.h"
 #include "voroterra/decoder.h"
+#include "voroterra/geo.h"
 
 static const char *cmd = "info";
 
@@ -18,8 +19,10 @@ static void info_usage(FILE *f)
                "\n"
                "Print the header of the progressive stream IN.vtz ('-' = stdin): format version,\n"
                "kind, raster size or lattice, origin and spacing, samples, no-data, height range,\n"
-               "quantisation step, the encoder's rule and stop options, header sizes, and the\n"
-               "level table with the encoder's errors (percent of the amplitude):\n"
+               "quantisation step, the encoder's rule and stop options, the georeference record\n"
+               "(its key=value lines, docs/IO.md: projection, input lon/lat, ground spacing),\n"
+               "header sizes, and the level table with the encoder's errors (percent of the\n"
+               "amplitude):\n"
                "  level | tiles | E∞ %% | E₂ %% | bytes | cumulative bytes\n"
                "(level: the 0-based index 'decode --level' takes; bytes: the level's chunk;\n"
                "cumulative bytes: the stream prefix that decodes it).  The whole stream is\n"
@@ -66,6 +69,37 @@ static int stop_text(struct vt_cli_buf *b, const struct vt_stream_info *i)
     return r;
 }
 
+/* The georeference record's key=value lines (docs/IO.md), one per line, indented. */
+static int georef_text(struct vt_cli_buf *b, const char *rec)
+{
+    const char *pos = rec ? rec : "";
+    char key[64], val[256];
+    int r = 0, st;
+    while ((st = vt_georef_next(&pos, key, sizeof key, val, sizeof val)) != VT_E_NOT_FOUND)
+        r |= st == VT_OK ? vt_cli_buf_printf(b, "  %-16s%s\n", key, val)
+                         : vt_cli_buf_printf(b, "  (a line that is not key=value)\n");
+    return r;
+}
+
+/* The same as a JSON object of strings. */
+static int georef_json(struct vt_cli_buf *b, const char *rec)
+{
+    const char *pos = rec ? rec : "";
+    char key[64], val[256];
+    int r = 0, st, first = 1;
+    r |= vt_cli_buf_printf(b, "{");
+    while ((st = vt_georef_next(&pos, key, sizeof key, val, sizeof val)) != VT_E_NOT_FOUND) {
+        if (st != VT_OK)
+            continue;
+        r |= vt_cli_buf_printf(b, "%s", first ? "" : ",");
+        r |= vt_cli_buf_json_string(b, key);
+        r |= vt_cli_buf_printf(b, ":");
+        r |= vt_cli_buf_json_string(b, val);
+        first = 0;
+    }
+    return r | vt_cli_buf_printf(b, "}");
+}
+
 static int text_report(struct vt_cli_buf *b, const char *input, size_t len,
                        const struct vt_stream_info *i, const vt_decoder *d, size_t done, int st)
 {
@@ -86,6 +120,11 @@ static int text_report(struct vt_cli_buf *b, const char *input, size_t len,
         num(s1, sizeof s1, i->geo.dx), num(s2, sizeof s2, i->geo.dy);
         r |= vt_cli_buf_printf(b, "spacing           dx %s, dy %s (x = x0 + c*dx, y = y0 - r*dy)\n",
                                s1, s2);
+        if (i->grid_sx != 1 || i->grid_sy != 1)
+            r |= vt_cli_buf_printf(b,
+                                   "lattice scale     sx %u, sy %u (column c, row r at lattice "
+                                   "point (c*sx, r*sy))\n",
+                                   (unsigned)i->grid_sx, (unsigned)i->grid_sy);
     } else {
         r |= vt_cli_buf_printf(b, "kind              points (scattered)\n");
         num(s1, sizeof s1, i->geo.dx);
@@ -118,6 +157,7 @@ static int text_report(struct vt_cli_buf *b, const char *input, size_t len,
     r |= vt_cli_buf_printf(b, "encoder           select %s, stop: ", select_name(i->select));
     r |= stop_text(b, i);
     r |= vt_cli_buf_printf(b, "\ngeoreference      %zu bytes\n", i->georef_len);
+    r |= georef_text(b, i->geo.georef);
     r |= vt_cli_buf_printf(b, "header            %zu bytes\n", i->header_bytes);
     r |= vt_cli_buf_printf(b, "levels            %zu\n\n", i->nlevels);
     r |= vt_cli_buf_printf(b, "| level | tiles | E∞ %% | E₂ %% | bytes | cumulative bytes |\n"
@@ -157,19 +197,23 @@ static int json_report(struct vt_cli_buf *b, const char *input, size_t len,
     num(s[6], 64, i->amplitude), num(s[7], 64, i->quant);
     r |= vt_cli_buf_printf(
         b,
-        ",\"kind\":\"%s\",\"width\":%u,\"height\":%u,\"bbox\":[%ld,%ld,%ld,%ld],\"x0\":%s,"
+        ",\"kind\":\"%s\",\"width\":%u,\"height\":%u,\"grid_sx\":%u,\"grid_sy\":%u,\"bbox\":[%ld,%"
+        "ld,%ld,%ld],\"x0\":%s,"
         "\"y0\":%s,\"dx\":%s,\"dy\":%s,\"decimals\":%d,\"samples\":%llu,\"nodata\":%llu,"
         "\"zmin\":%s,\"zmax\":%s,\"amplitude\":%s,\"quant\":%s,\"select\":\"%s\","
         "\"max_tiles\":%llu,",
-        i->kind == VT_STREAM_GRID ? "grid" : "points", i->width, i->height, (long)i->bbox[0],
-        (long)i->bbox[1], (long)i->bbox[2], (long)i->bbox[3], s[0], s[1], s[2], s[3],
-        i->geo.decimals, (unsigned long long)i->samples, (unsigned long long)i->nodata, s[4], s[5],
-        s[6], s[7], select_name(i->select), (unsigned long long)i->max_tiles);
+        i->kind == VT_STREAM_GRID ? "grid" : "points", i->width, i->height, (unsigned)i->grid_sx,
+        (unsigned)i->grid_sy, (long)i->bbox[0], (long)i->bbox[1], (long)i->bbox[2],
+        (long)i->bbox[3], s[0], s[1], s[2], s[3], i->geo.decimals, (unsigned long long)i->samples,
+        (unsigned long long)i->nodata, s[4], s[5], s[6], s[7], select_name(i->select),
+        (unsigned long long)i->max_tiles);
     num(s[0], 64, i->max_rms_pct), num(s[1], 64, i->max_err_pct);
     r |= vt_cli_buf_printf(b,
                            "\"max_rms_pct\":%s,\"max_err_pct\":%s,\"georef_bytes\":%zu,"
-                           "\"header_bytes\":%zu,\"levels\":[",
-                           s[0], s[1], i->georef_len, i->header_bytes);
+                           "\"georef\":",
+                           s[0], s[1], i->georef_len);
+    r |= georef_json(b, i->geo.georef);
+    r |= vt_cli_buf_printf(b, ",\"header_bytes\":%zu,\"levels\":[", i->header_bytes);
     for (k = 0; k < i->nlevels; k++) {
         struct vt_stream_level l;
         if (vt_decoder_level_info(d, k, &l) != VT_OK)

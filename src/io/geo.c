@@ -183,14 +183,10 @@ int vt_georef_format(const struct vt_georef *g, char *dst, size_t cap, size_t *l
     case VT_GEO_UTM:
         if (p->zone < 1 || p->zone > 60)
             return VT_E_INVALID;
+        /* the zone fixes the rest (central meridian, k0 = 0.9996, false origin) */
         put(&o, "zone=%d\nhemisphere=%c\n", p->zone, p->north ? 'n' : 's');
-        put(&o, "lon0=%d\nk0=0.9996\nfalse_easting=500000\nfalse_northing=%s\n", 6 * p->zone - 183,
-            p->north ? "0" : "10000000");
         break;
-    case VT_GEO_UPS:
-        put(&o, "hemisphere=%c\nk0=0.994\nfalse_easting=2000000\nfalse_northing=2000000\n",
-            p->north ? 'n' : 's');
-        break;
+    case VT_GEO_UPS: put(&o, "hemisphere=%c\n", p->north ? 'n' : 's'); break;
     case VT_GEO_TM:
         if (!isfinite(p->lon0) || !(p->k0 > 0) || !isfinite(p->k0) || !isfinite(p->fe) ||
             !isfinite(p->fn))

@@ -130,7 +130,7 @@ static void test_record(void)
           "utm round trip");
     for (pos = buf; vt_georef_next(&pos, key, sizeof key, val, sizeof val) == VT_OK;)
         n++;
-    CHECK(n == 12, "12 keys, got %d", n);
+    CHECK(n == 8, "8 keys, got %d", n);
 
     vt_georef_init(&g);
     g.crs = VT_GEO_TM, g.proj.kind = VT_GEO_TM, g.proj.lon0 = -120.123, g.proj.k0 = 1;
