@@ -26,7 +26,7 @@ add_library(voroterra
 )
 add_library(voroterra::voroterra ALIAS voroterra)
 target_include_directories(voroterra
-  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(voroterra PRIVATE ${VT_WARNINGS})
 target_compile_definitions(voroterra PRIVATE VT_BUILDING_LIBRARY
@@ -80,7 +80,8 @@ find_package(Threads REQUIRED)
 target_link_libraries(voroterra PUBLIC Threads::Threads)
 find_library(VT_LIBM m)
 if(VT_LIBM)
-  target_link_libraries(voroterra PUBLIC ${VT_LIBM})
+  # by name, not the path found: the exported package and voroterra.pc stay portable
+  target_link_libraries(voroterra PUBLIC m)
 endif()
 
 add_executable(voroterra_cli cli/main.c cli/cli_util.c cli/cmd_triangulate.c cli/cmd_compress.c

@@ -8,6 +8,19 @@ add_test(NAME vtk COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/vtk_test.sh
   $<TARGET_FILE:voroterra_cli> $<TARGET_FILE:vt_datagen_cli> $<TARGET_FILE:test_io_vtk>)
 set_tests_properties(vtk PROPERTIES SKIP_RETURN_CODE 77
   ENVIRONMENT VTK_SMP_BACKEND_IN_USE=Sequential)
+# Packaging: the manual page against the --help texts, and the installed tree used from
+# outside (cmake --install into a temporary prefix, a consumer built with find_package
+# and with pkg-config).  Consumers need the sanitizer flags the build uses everywhere.
+add_test(NAME man_page COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/man_test.sh
+  $<TARGET_FILE:voroterra_cli> ${PROJECT_SOURCE_DIR}/docs/voroterra.1)
+set(VT_CONSUMER_FLAGS "")
+if(VT_SANITIZE OR VT_BUILD_FUZZ)
+  set(VT_CONSUMER_FLAGS "-fsanitize=address,undefined")
+endif()
+add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh
+  ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_COMMAND} ${CMAKE_C_COMPILER} $<CONFIG>
+  "${VT_CONSUMER_FLAGS}")
+set_tests_properties(install PROPERTIES TIMEOUT 120)
 if(VT_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

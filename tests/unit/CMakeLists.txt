@@ -1,7 +1,10 @@
 # One test program per module; each asserts properties against independent references.
+# They are white-box tests (internal headers, vt__ functions): voroterra_internal is the
+# library itself, or in a shared build a static archive of its objects
+# (cmake/voroterra_package.cmake).
 function(vt_unit_test name)
   add_executable(${name} ${name}.c)
-  target_link_libraries(${name} PRIVATE voroterra m)
+  target_link_libraries(${name} PRIVATE voroterra_internal m)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${name} PRIVATE ${VT_WARNINGS})
   add_test(NAME ${name} COMMAND ${name})
