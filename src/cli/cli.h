@@ -127,12 +127,18 @@ struct vt_cli_original {
 
 /*
  * Read ORIGINAL: NAME.f32 with NAME.json, or a bare .f32 of w x h samples when w, h > 0
- * (--size); NAME.xyz or "-" (points).  On failure prints "voroterra CMD: problem" and
- * returns the exit code (VT_EXIT_USAGE for an unknown format or a grid of unknown size,
- * VT_EXIT_DATA otherwise); VT_EXIT_OK on success.  Free with vt_cli_original_free.
+ * (--size), NAME.exr (the default channel), NAME.asc; NAME.xyz or "-" (points).  On
+ * failure prints "voroterra CMD: problem" and returns the exit code (VT_EXIT_USAGE for an
+ * unknown format or a grid of unknown size, VT_EXIT_DATA otherwise); VT_EXIT_OK on
+ * success.  Free with vt_cli_original_free.
  */
 int vt_cli_original_read(const char *cmd, const char *path, unsigned long w, unsigned long h,
                          struct vt_cli_original *o);
+/* The same with the raster options of cli_raster.c (--size, --channel): grids may be
+ * .f32, .exr or .asc, read as compress reads its input. */
+struct vt_cli_raster_opts;
+int vt_cli_original_read_raster(const char *cmd, const char *path,
+                                const struct vt_cli_raster_opts *ro, struct vt_cli_original *o);
 
 /*
  * Check that ORIGINAL belongs to the stream d has read the header of (input = the
@@ -206,6 +212,54 @@ int vt_cli_geo_to_plane(const char *cmd, const char *what, const struct vt_cli_g
  * exit code. */
 int vt_cli_geo_to_lonlat(const char *cmd, const char *what, const struct vt_cli_geo *g, size_t n,
                          double *x, double *y);
+
+/* ---- cli_raster.c: height rasters (.f32, .exr, .asc) in and out ---------------- */
+
+/* 1 when path names a raster format: .f32, .exr or .asc. */
+int vt_cli_is_raster(const char *path);
+
+/* How a raster input is read: --size (a bare .f32), --channel (.exr). */
+struct vt_cli_raster_opts {
+    unsigned long w, h;  /* --size WxH, 0 = none (the .json sidecar) */
+    const char *channel; /* --channel NAME, NULL = the default (Z, else Y, else the only) */
+};
+
+/* Usage check: --channel only for .exr, --size not for .exr/.asc.  @return VT_EXIT_OK,
+ * or VT_EXIT_USAGE after printing the problem. */
+int vt_cli_raster_opts_check(const char *cmd, const char *path, const struct vt_cli_raster_opts *o);
+
+/*
+ * Read a raster the same way for every command: NAME.f32 (+ .json, or o->w x o->h),
+ * NAME.exr (o->channel), NAME.asc.  NaN = no data (g->nodata counts it).  On failure
+ * prints "voroterra CMD: problem" and returns the exit code: VT_EXIT_USAGE for option
+ * problems, an .f32 of unknown size and an .exr channel that is not there or not
+ * unique; VT_EXIT_DATA otherwise (unreadable, damaged, truncated, no OpenEXR in this
+ * build).  g: free with vt_io_grid_free.
+ */
+int vt_cli_read_raster(const char *cmd, const char *path, const struct vt_cli_raster_opts *o,
+                       struct vt_grid *g);
+
+/* A raster output of decode (-o OUT.exr | OUT.asc): node (r, c) at x0 + c*dx, y0 - r*dy. */
+struct vt_cli_raster_out {
+    const char *path;    /* OUT.exr or OUT.asc */
+    const char *stream;  /* the stream's file (messages, the source attribute; "-" = stdin) */
+    int error_channel;   /* .exr: add "error" = reconstruction - original (needs against) */
+    int tile_channel;    /* .exr: add "tile" = stream index of the nearest site */
+    const char *against; /* the original raster (.f32 of this size, .exr, .asc) */
+    const char *channel; /* --channel of an .exr original, or NULL */
+    uint32_t w, h;
+    double x0, y0, dx, dy;
+    int resampled; /* --grid WxH (else the stream's own samples) */
+};
+
+/*
+ * Encode the reconstruction z[w*h] (decoder d at level `level`) as ro->path asks:
+ * OpenEXR (FLOAT channels Z [, error] [, tile], ZIP, the voroterra.* attributes of
+ * docs/IO.md) or ESRI ASCII, into *bytes (a fresh buffer; free with vt_cli_buf_free).
+ * Prints the problem and returns the exit code (VT_EXIT_DATA) on failure.
+ */
+int vt_cli_raster_encode(const char *cmd, const struct vt_cli_raster_out *ro, const vt_decoder *d,
+                         size_t level, const double *z, struct vt_cli_buf *bytes);
 
 int vt_cmd_triangulate(int argc, char **argv);
 int vt_cmd_demo(int argc, char **argv);

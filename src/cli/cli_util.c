@@ -275,21 +275,28 @@ void vt_cli_levels_text(char *buf, size_t cap, size_t done, size_t total)
 int vt_cli_original_read(const char *cmd, const char *path, unsigned long w, unsigned long h,
                          struct vt_cli_original *o)
 {
+    struct vt_cli_raster_opts ro = { w, h, NULL };
+    return vt_cli_original_read_raster(cmd, path, &ro, o);
+}
+
+int vt_cli_original_read_raster(const char *cmd, const char *path,
+                                const struct vt_cli_raster_opts *ro, struct vt_cli_original *o)
+{
     struct vt_points pts;
     char err[1024];
     size_t k;
     int st;
     memset(o, 0, sizeof *o);
     o->path = path;
-    o->grid = vt_cli_ends_with(path, ".f32");
+    o->grid = vt_cli_is_raster(path);
     if (!o->grid && !vt_cli_ends_with(path, ".xyz") && strcmp(path, "-"))
-        return vt_cli_fail(VT_EXIT_USAGE, cmd, "%s: unknown original format (want .f32 or .xyz)",
+        return vt_cli_fail(VT_EXIT_USAGE, cmd,
+                           "%s: unknown original format (want .f32, .exr, .asc or .xyz)", path);
+    if (o->grid) /* as compress reads its input (cli_raster.c) */
+        return vt_cli_read_raster(cmd, path, ro, &o->g);
+    if (ro->channel)
+        return vt_cli_fail(VT_EXIT_USAGE, cmd, "--channel applies to an .exr original, not %s",
                            path);
-    if (o->grid) {
-        if ((st = vt_io_read_f32(path, (uint32_t)w, (uint32_t)h, &o->g, err, sizeof err)) != VT_OK)
-            return vt_cli_fail(st == VT_E_INVALID ? VT_EXIT_USAGE : VT_EXIT_DATA, cmd, "%s", err);
-        return VT_EXIT_OK;
-    }
     memset(&pts, 0, sizeof pts);
     if ((st = vt_io_read_xyz(path, &pts, err, sizeof err)) != VT_OK)
         return vt_cli_fail(VT_EXIT_DATA, cmd, "%s", err);

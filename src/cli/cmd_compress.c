@@ -37,11 +37,16 @@ static void compress_usage(FILE *f)
             "Without -o the table is computed the same way (the stream is made, not kept).\n"
             "\n"
             "INPUT:  NAME.f32 with NAME.json (the ../shared/data layout), NAME.f32 with\n"
-            "        --size WxH, or NAME.xyz text ('x y z' per line, scattered points).\n"
-            "        NaN heights are no-data: skipped and counted.\n"
+            "        --size WxH, NAME.exr (OpenEXR: scanline or tiled, FLOAT/HALF/UINT; the\n"
+            "        data window is the grid), NAME.asc (ESRI ASCII grid), or NAME.xyz text\n"
+            "        ('x y z' per line, scattered points).\n"
+            "        NaN heights (EXR: NaN and inf; ASC: NODATA_value) are no-data: skipped\n"
+            "        and counted.\n"
             "\n"
             "  -o OUT.vtz         the stream ('-' = stdout)\n"
             "  --size WxH         grid size of a bare .f32 (overrides any .json)\n"
+            "  --channel NAME     the .exr channel to read (default: Z, else Y, else the only\n"
+            "                     channel)\n"
             "  --crs lonlat|utm:ZONE[n|s]|ups:n|s|tm[:LON0]  the input is geographic\n"
             "                     (WGS84, GeographicLib): .xyz 'lon lat z' points are projected\n"
             "                     to a plane - lonlat: UTM of the centroid's zone, UPS near the\n"
@@ -201,6 +206,7 @@ static int set_quant(struct vt_hierarchy_params *prm, double q, int pct, int sto
 int vt_cmd_compress(int argc, char **argv)
 {
     const char *cmd = "compress", *input = NULL, *report = "-", *sites = NULL, *output = NULL;
+    const char *channel = NULL; /* --channel of an .exr input */
     unsigned long w = 0, hh = 0;
     struct vt_hierarchy_params prm;
     size_t *levels = NULL, nlevels = 0;
@@ -238,6 +244,13 @@ int vt_cmd_compress(int argc, char **argv)
             if (!v)
                 return vt_cli_fail(VT_EXIT_USAGE, cmd, "-o needs a file name (or -)");
             output = v;
+            a++;
+        } else if (!strcmp(o, "--channel")) {
+            if (!v || !*v) {
+                free(levels);
+                return vt_cli_fail(VT_EXIT_USAGE, cmd, "--channel needs an .exr channel name");
+            }
+            channel = v;
             a++;
         } else if (!strcmp(o, "--size")) {
             if (vt_cli_parse_wxh(v, VT_COORD_MAX, &w, &hh))
@@ -331,10 +344,17 @@ int vt_cmd_compress(int argc, char **argv)
     }
     prm.levels = levels, prm.nlevels = nlevels;
     scattered = vt_cli_ends_with(input, ".xyz");
-    if (!scattered && !vt_cli_ends_with(input, ".f32")) {
+    if (!scattered && !vt_cli_is_raster(input)) {
         free(levels);
-        return vt_cli_fail(VT_EXIT_USAGE, cmd, "%s: unknown input format (want .f32 or .xyz)",
-                           input);
+        return vt_cli_fail(VT_EXIT_USAGE, cmd,
+                           "%s: unknown input format (want .f32, .exr, .asc or .xyz)", input);
+    }
+    {
+        struct vt_cli_raster_opts ro = { w, hh, channel };
+        if ((code = vt_cli_raster_opts_check(cmd, input, &ro)) != VT_EXIT_OK) {
+            free(levels);
+            return code;
+        }
     }
 
     t0 = now();
@@ -393,10 +413,9 @@ int vt_cmd_compress(int argc, char **argv)
         }
         r = vt_hierarchy_create_points(k, xy, z, &prm, NULL, &h, &bad);
     } else {
-        if ((r = vt_io_read_f32(input, (uint32_t)w, (uint32_t)hh, &g, err, sizeof err)) != VT_OK) {
-            code = vt_cli_fail(r == VT_E_INVALID ? VT_EXIT_USAGE : VT_EXIT_DATA, cmd, "%s", err);
-            goto out;
-        }
+        struct vt_cli_raster_opts ro = { w, hh, channel };
+        if ((code = vt_cli_read_raster(cmd, input, &ro, &g)) != VT_EXIT_OK)
+            goto out; /* .f32 (+ .json or --size), .exr (--channel), .asc */
         if (crs.given && (code = vt_cli_geo_grid(cmd, input, &crs, &g, &prm, &cg, quiet)))
             goto out;
         if (set_quant(&prm, quant, quant_pct, stop_given, NULL, g.z, (size_t)g.w * g.h)) {

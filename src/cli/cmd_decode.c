@@ -21,9 +21,11 @@
 static void decode_usage(FILE *f)
 {
     fprintf(f,
-            "usage: voroterra decode IN.vtz [--level K | --tiles N] -o OUT.f32|OUT.xyz|-\n"
+            "usage: voroterra decode IN.vtz [--level K | --tiles N]\n"
+            "                        -o OUT.f32|OUT.exr|OUT.asc|OUT.xyz|-\n"
             "                        [--grid WxH | --at POINTS.xyz] [--sites SITES.xyz]\n"
-            "                        [--to lonlat] [--quiet]\n"
+            "                        [--error-channel --against ORIGINAL [--channel NAME]]\n"
+            "                        [--tile-channel] [--to lonlat] [--quiet]\n"
             "\n"
             "Decode the progressive stream IN.vtz ('-' = stdin) up to one level and write the\n"
             "Sibson reconstruction of that level.\n"
@@ -35,10 +37,22 @@ static void decode_usage(FILE *f)
             "  -o OUT             OUT.f32: little-endian float32 raster (NaN = no data) and its\n"
             "                     sidecar OUT.json (the ../shared/data layout, with the decoded\n"
             "                     \"level\" and \"tiles\"), written together;\n"
-            "                     OUT.xyz or '-' (stdout): 'x y z' text in input coordinates\n"
+            "                     OUT.xyz or '-' (stdout): 'x y z' text in input coordinates;\n"
+            "                     OUT.exr: OpenEXR, FLOAT channel Z, ZIP, the stream's level,\n"
+            "                     tiles, errors, value step, x0/y0/dx/dy and georeference as\n"
+            "                     voroterra.* header attributes (docs/IO.md);\n"
+            "                     OUT.asc: ESRI ASCII grid (NaN as NODATA_value)\n"
             "  --grid WxH         evaluate on a W x H raster (W, H >= 2) spanning the data's\n"
             "                     extent (grids: corner samples; scattered: the bounding box),\n"
             "                     row 0 = north; nodes outside the sites' hull are NaN\n"
+            "  --error-channel    .exr: add channel 'error' = reconstruction - original, which\n"
+            "                     needs --against ORIGINAL (.f32, .exr or .asc, read as compress\n"
+            "                     reads it, with the raster's size)\n"
+            "  --against ORIGINAL the original for --error-channel\n"
+            "  --channel NAME     the channel of an .exr ORIGINAL (default: Z, else Y, else the\n"
+            "                     only channel)\n"
+            "  --tile-channel     .exr: add channel 'tile' = the tile of each node: the stream\n"
+            "                     index (0-based, the --sites line - 1) of its nearest site\n"
             "  --at POINTS.xyz    evaluate at the x y of each line of POINTS.xyz (its z is\n"
             "                     ignored); points outside the hull get z = nan (counted)\n"
             "                     Grid streams default to their own samples (.xyz: the valid\n"
@@ -61,6 +75,9 @@ static void decode_usage(FILE *f)
 
 struct opts {
     const char *input, *out, *sites, *at;
+    const char *against, *channel; /* --against ORIGINAL, --channel NAME */
+    int out_raster;                /* -o OUT.exr or OUT.asc */
+    int error_channel, tile_channel;
     long long level; /* -1: none */
     unsigned long long tiles;
     int have_tiles;
@@ -253,9 +270,24 @@ static int parse_args(int argc, char **argv, struct opts *o, int *done)
                 return vt_cli_fail(VT_EXIT_USAGE, cmd, "--tiles needs a tile count >= 1");
             o->have_tiles = 1;
             a++;
+        } else if (!strcmp(s, "--error-channel")) {
+            o->error_channel = 1;
+        } else if (!strcmp(s, "--tile-channel")) {
+            o->tile_channel = 1;
+        } else if (!strcmp(s, "--against")) {
+            if (!v || !*v)
+                return vt_cli_fail(VT_EXIT_USAGE, cmd, "--against needs the original raster");
+            o->against = v;
+            a++;
+        } else if (!strcmp(s, "--channel")) {
+            if (!v || !*v)
+                return vt_cli_fail(VT_EXIT_USAGE, cmd, "--channel needs an .exr channel name");
+            o->channel = v;
+            a++;
         } else if (!strcmp(s, "-o") || !strcmp(s, "--output")) {
             if (!v || !*v)
-                return vt_cli_fail(VT_EXIT_USAGE, cmd, "-o needs OUT.f32, OUT.xyz or -");
+                return vt_cli_fail(VT_EXIT_USAGE, cmd,
+                                   "-o needs OUT.f32, OUT.exr, OUT.asc, OUT.xyz or -");
             o->out = v;
             a++;
         } else if (!strcmp(s, "--grid")) {
@@ -297,12 +329,41 @@ static int parse_args(int argc, char **argv, struct opts *o, int *done)
         return VT_EXIT_USAGE;
     }
     if (!o->out)
-        return vt_cli_fail(VT_EXIT_USAGE, cmd, "no output: give -o OUT.f32, -o OUT.xyz or -o -");
+        return vt_cli_fail(VT_EXIT_USAGE, cmd,
+                           "no output: give -o OUT.f32, OUT.exr, OUT.asc, OUT.xyz or -");
+    o->out_raster = vt_cli_ends_with(o->out, ".exr") || vt_cli_ends_with(o->out, ".asc");
     if (strcmp(o->out, "-") && !vt_cli_ends_with(o->out, ".xyz") &&
-        !vt_cli_ends_with(o->out, ".f32"))
-        return vt_cli_fail(VT_EXIT_USAGE, cmd, "%s: unknown output format (want .f32, .xyz or -)",
-                           o->out);
+        !vt_cli_ends_with(o->out, ".f32") && !o->out_raster)
+        return vt_cli_fail(
+            VT_EXIT_USAGE, cmd,
+            "%s: unknown output format (want .f32, .xyz or -) and not a raster (.exr, .asc)",
+            o->out);
     o->out_f32 = vt_cli_ends_with(o->out, ".f32");
+    if ((o->error_channel || o->tile_channel) && !vt_cli_ends_with(o->out, ".exr"))
+        return vt_cli_fail(VT_EXIT_USAGE, cmd, "--%s-channel needs -o OUT.exr, not %s",
+                           o->error_channel ? "error" : "tile", o->out);
+    if (o->error_channel && !o->against)
+        return vt_cli_fail(VT_EXIT_USAGE, cmd,
+                           "--error-channel needs the original: add --against ORIGINAL");
+    if (o->against && !o->error_channel)
+        return vt_cli_fail(VT_EXIT_USAGE, cmd, "--against is only used with --error-channel");
+    if (o->against && !vt_cli_is_raster(o->against))
+        return vt_cli_fail(VT_EXIT_USAGE, cmd,
+                           "%s: --against needs a raster original (.f32, .exr or .asc)",
+                           o->against);
+    if (o->channel && !(o->against && vt_cli_ends_with(o->against, ".exr")))
+        return vt_cli_fail(VT_EXIT_USAGE, cmd, "--channel applies to an .exr --against original");
+    if (o->out_raster && o->at)
+        return vt_cli_fail(VT_EXIT_USAGE, cmd,
+                           "--at writes 'x y z' text: use -o OUT.xyz or -o -, not %s", o->out);
+    if (o->out_raster && o->to_lonlat && !o->sites)
+        return vt_cli_fail(VT_EXIT_USAGE, cmd,
+                           "--to lonlat converts .xyz outputs; the raster %s stays on the "
+                           "stream's grid",
+                           o->out);
+    if (vt_cli_ends_with(o->out, ".exr") && !strstr(vt_io_features(), "exr"))
+        return vt_cli_fail(VT_EXIT_DATA, cmd,
+                           "%s: this build has no OpenEXR support (libopenexr-dev)", o->out);
     if (o->level >= 0 && o->have_tiles)
         return vt_cli_fail(VT_EXIT_USAGE, cmd, "give at most one of --level and --tiles");
     if (o->at && o->gw)
@@ -470,7 +531,17 @@ int vt_cmd_decode(int argc, char **argv)
                                vt_cli_decoder_problem(d, st));
             goto out;
         }
-        if (o.out_f32) {
+        if (o.out_raster) { /* .exr (with its extra channels) or .asc */
+            struct vt_cli_raster_out ro;
+            memset(&ro, 0, sizeof ro);
+            ro.path = o.out, ro.stream = o.input;
+            ro.error_channel = o.error_channel, ro.tile_channel = o.tile_channel;
+            ro.against = o.against, ro.channel = o.channel;
+            ro.w = ra.w, ro.h = ra.h, ro.x0 = ra.x0, ro.y0 = ra.y0, ro.dx = ra.dx, ro.dy = ra.dy;
+            ro.resampled = o.gw != 0;
+            if ((code = vt_cli_raster_encode(cmd, &ro, d, use, z, &out)) != VT_EXIT_OK)
+                goto out;
+        } else if (o.out_f32) {
             uint8_t *p = n <= (SIZE_MAX - 1) / 4 ? malloc(4 * n + 1) : NULL;
             if (!p) {
                 code = vt_cli_fail(VT_EXIT_DATA, cmd, "out of memory");
@@ -505,7 +576,7 @@ int vt_cmd_decode(int argc, char **argv)
         }
         if (noutside)
             vt_cli_fail(0, cmd, "note: %zu of %zu raster nodes lie outside the sites' hull (%s)",
-                        noutside, n, o.out_f32 ? "NaN" : "not written");
+                        noutside, n, o.out_f32 || o.out_raster ? "NaN" : "not written");
     }
 
     if (o.sites) {

@@ -20,7 +20,7 @@ static const char *cmd = "report";
 static void report_usage(FILE *f)
 {
     fprintf(
-        f, "usage: voroterra report IN.vtz --against ORIGINAL [--size WxH]\n"
+        f, "usage: voroterra report IN.vtz --against ORIGINAL [--size WxH | --channel NAME]\n"
            "                        [--report -|FILE.md|FILE.csv|FILE.json]\n"
            "                        [--plot FILE.svg|FILE.png] [--quiet]\n"
            "\n"
@@ -35,10 +35,13 @@ static void report_usage(FILE *f)
            "the largest difference from the encoder's figures recorded in the header.\n"
            "\n"
            "  --against ORIGINAL  grid streams: the input grid, NAME.f32 with NAME.json or\n"
-           "                      --size WxH (its size and no-data must match the stream);\n"
+           "                      --size WxH, NAME.exr or NAME.asc, read as compress reads it\n"
+           "                      (its size and no-data must match the stream);\n"
            "                      scattered streams: the input NAME.xyz (points with a\n"
            "                      non-finite z are skipped and counted)\n"
            "  --size WxH          grid size of a bare .f32 (overrides any .json)\n"
+           "  --channel NAME      the channel of an .exr original (default: Z, else Y, else\n"
+           "                      the only channel)\n"
            "  --report -|FILE.md|FILE.csv|FILE.json  where the table goes (default: stdout, md)\n"
            "  --plot FILE.svg|FILE.png  also draw the table: E₂ %% and E∞ %% against tiles on\n"
            "                      log-log axes, titled with the data set's name (zero errors\n"
@@ -210,6 +213,7 @@ out:
 int vt_cmd_report(int argc, char **argv)
 {
     const char *input = NULL, *against = NULL, *report = "-", *plot = NULL;
+    const char *channel = NULL; /* --channel of an .exr original */
     unsigned long w = 0, h = 0;
     int a, quiet = 0, code = VT_EXIT_OK, st;
     struct vt_cli_original orig;
@@ -232,6 +236,11 @@ int vt_cmd_report(int argc, char **argv)
             if (!v || !*v)
                 return vt_cli_fail(VT_EXIT_USAGE, cmd, "--against needs the original input file");
             against = v;
+            a++;
+        } else if (!strcmp(o, "--channel")) {
+            if (!v || !*v)
+                return vt_cli_fail(VT_EXIT_USAGE, cmd, "--channel needs an .exr channel name");
+            channel = v;
             a++;
         } else if (!strcmp(o, "--size")) {
             if (vt_cli_parse_wxh(v, VT_COORD_MAX, &w, &h))
@@ -267,13 +276,16 @@ int vt_cmd_report(int argc, char **argv)
     }
     if (!against)
         return vt_cli_fail(VT_EXIT_USAGE, cmd,
-                           "no original: give --against ORIGINAL.f32 or ORIGINAL.xyz");
+                           "no original: give --against ORIGINAL (.f32, .exr, .asc or .xyz)");
     if (!strcmp(input, "-") && !strcmp(against, "-"))
         return vt_cli_fail(VT_EXIT_USAGE, cmd, "the stream and the original cannot both be stdin");
     c.input = input;
     /* the original */
-    if ((code = vt_cli_original_read(cmd, against, w, h, &orig)) != VT_EXIT_OK)
-        goto out;
+    {
+        struct vt_cli_raster_opts ro = { w, h, channel };
+        if ((code = vt_cli_original_read_raster(cmd, against, &ro, &orig)) != VT_EXIT_OK)
+            goto out;
+    }
     c.o = &orig;
 
     /* the stream, every level */
