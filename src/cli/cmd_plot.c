@@ -38,7 +38,7 @@ static void plot_usage(FILE *f)
             "                  column names\n"
             "  --size WxH      canvas in pixels (default 800x500; at least %ux%u)\n"
             "  -o OUT          OUT.svg (text) or OUT.png, written atomically\n"
-            "  --quiet         no notes on stderr\n"
+            "  --quiet         no summary line or notes on stderr\n"
             "\n"
             "Empty cells and nan, NA or - are missing values: that point is skipped (counted\n"
             "on stderr).  Exit status: 0 ok, 1 usage (a named column that the file lacks\n"
@@ -497,6 +497,13 @@ int vt_cmd_plot(int argc, char **argv)
     if ((st = vt_io_write_atomic(out, bytes, len, err, sizeof err)) != VT_OK) {
         code = vt_cli_fail(VT_EXIT_DATA, cmd, "%s", err);
         goto out;
+    }
+    if (!quiet) {
+        size_t drawn = 0;
+        for (s = 0; s < nser; s++)
+            drawn += ser[s].n;
+        fprintf(stderr, "voroterra plot: %s -> %s: %zu series, %zu points\n", input, out, nser,
+                drawn - skipped);
     }
     if (!quiet && missing)
         vt_cli_fail(0, cmd, "note: %s: %zu row(s) with a missing value not drawn", input, missing);

@@ -399,7 +399,7 @@ static int overlay_tiles(vt_decoder *d, const struct pixmap *pm, const struct fi
             if (edge && !isnan(f->z[k]))
                 memcpy(px + k * (size_t)nc, tile_rgb, 3);
         }
-    /* the sites: 3x3 dots around the nearest pixel */
+    /* the sites: 3x3 dots around the nearest pixel (on pixels with data) */
     for (i = 0; i < ns; i++) {
         int32_t lx, ly;
         double sx, sy, sz, pc, pr;
@@ -411,11 +411,12 @@ static int overlay_tiles(vt_decoder *d, const struct pixmap *pm, const struct fi
         for (dr = -1; dr <= 1; dr++)
             for (dc = -1; dc <= 1; dc++) {
                 double cc = pc + (double)dc, rr = pr + (double)dr;
+                size_t k;
                 if (cc < 0 || rr < 0 || cc >= f->w || rr >= f->h)
                     continue;
-                memcpy(px + ((size_t)rr * f->w + (size_t)cc) * (size_t)nc, site_rgb, 3);
-                if (nc == 4)
-                    px[((size_t)rr * f->w + (size_t)cc) * (size_t)nc + 3] = 255;
+                k = (size_t)rr * f->w + (size_t)cc;
+                if (!isnan(f->z[k])) /* no-data stays no-data */
+                    memcpy(px + k * (size_t)nc, site_rgb, 3);
             }
     }
     free(own);
