@@ -6,6 +6,9 @@ add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TAR
 # docs/IO.md); without GeographicLib in the build only its error message is checked
 add_test(NAME geo COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/geo_test.sh
   $<TARGET_FILE:voroterra_cli> $<TARGET_FILE:vt_datagen_cli>)
+# PNG previews and plots (render, plot, report --plot), checked with python3 (zlib, xml)
+add_test(NAME render COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/render_test.sh
+  $<TARGET_FILE:voroterra_cli> $<TARGET_FILE:vt_datagen_cli>)
 # VTK files (voroterra export, voroterra/vtk.h) read back with VTK's own readers through
 # python3-vtk9; skipped (77) without VTK in the build or the python module
 add_test(NAME vtk COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/vtk_test.sh
