@@ -2,6 +2,14 @@ add_subdirectory(unit)
 add_subdirectory(fuzz)
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:voroterra_cli>
   $<TARGET_FILE:vt_datagen_cli>)
+# Conformance streams (docs/FORMAT.md): valid goldens through the CLI (byte-identical
+# re-encoding, decode, report), damaged ones through the library and the CLI.
+add_executable(golden_errors golden/golden_errors.c)
+target_link_libraries(golden_errors PRIVATE voroterra)
+target_compile_options(golden_errors PRIVATE ${VT_WARNINGS})
+add_test(NAME golden_errors COMMAND golden_errors ${CMAKE_CURRENT_SOURCE_DIR}/golden-errors)
+add_test(NAME golden COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden_test.sh
+  $<TARGET_FILE:voroterra_cli>)
 # Geographic coordinates (compress --crs, decode --to lonlat through GeographicLib,
 # docs/IO.md); without GeographicLib in the build only its error message is checked
 add_test(NAME geo COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/geo_test.sh
