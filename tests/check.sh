@@ -30,13 +30,17 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:ha
     ctest --test-dir build-asan --output-on-failure -j"$jobs"
 
 echo "== fuzz (short)"
+# VT_SANITIZE adds -fno-sanitize-recover=all, so that UBSan findings stop the fuzzer.
+# VT_FUZZ_SECONDS per target (default 30, two targets).
 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
-    -DVT_BUILD_FUZZ=ON -DVT_BUILD_BENCH=OFF -DVT_BUILD_TESTS=ON
-cmake --build build-fuzz -j"$jobs" --target fuzz_mesh_build
-for t in fuzz_mesh_build; do
+    -DCMAKE_CXX_COMPILER=clang++ -DVT_BUILD_FUZZ=ON -DVT_SANITIZE=ON -DVT_BUILD_BENCH=OFF \
+    -DVT_BUILD_TESTS=ON
+cmake --build build-fuzz -j"$jobs" --target fuzz_mesh_build fuzz_decoder
+for t in fuzz_mesh_build fuzz_decoder; do
     scratch="$(mktemp -d)"
     ./build-fuzz/bin/$t -max_total_time="${VT_FUZZ_SECONDS:-30}" -max_len=4096 -timeout=30 \
-        "$scratch" "tests/fuzz/corpus/$t" >"$scratch.log" 2>&1 || { tail -40 "$scratch.log"; exit 1; }
+        -artifact_prefix="$scratch/" "$scratch" "tests/fuzz/corpus/$t" >"$scratch.log" 2>&1 ||
+        { tail -40 "$scratch.log"; exit 1; }
     grep -E "^Done|DONE" "$scratch.log" | tail -1
     rm -rf "$scratch" "$scratch.log"
 done

@@ -16,3 +16,4 @@ function(vt_fuzz_target name)
 endfunction()
 
 vt_fuzz_target(fuzz_mesh_build)
+vt_fuzz_target(fuzz_decoder)
