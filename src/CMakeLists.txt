@@ -11,8 +11,11 @@ add_library(voroterra
   delaunay3/predicates3.c
   delaunay3/spatial_sort3.c
   delaunay3/delaunay3.c
+  delaunay3/poly3.c
+  delaunay3/voronoi3.c
   interp/sibson.c
   interp/samples.c
+  interp/sibson3.c
   encoder/hierarchy.c
   encoder/report.c
   encoder/pool.c
@@ -87,6 +90,7 @@ endif()
 add_executable(voroterra_cli cli/main.c cli/cli_util.c cli/cmd_triangulate.c cli/cmd_compress.c
   cli/cmd_decode.c cli/cmd_info.c cli/cmd_report.c cli/cli_geo.c)
 target_sources(voroterra_cli PRIVATE cli/cmd_export.c) # VTK files (voroterra/vtk.h)
+target_sources(voroterra_cli PRIVATE cli/cmd_tetra.c) # 3-D tetrahedra and Voronoi cells
 # previews and charts: render, plot, report --plot (the chart module and its font)
 target_sources(voroterra_cli PRIVATE cli/cmd_render.c cli/cmd_plot.c cli/plot.c cli/plot_font.c)
 target_include_directories(voroterra_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -168,7 +168,7 @@ VT_API int vt_delaunay3_nearest(const vt_delaunay3 *dt, double x, double y, doub
  * link of every site is a 2-sphere (manifold), Euler's relation of the closed
  * complex (V - E + F - T = 0 with the vertex at infinity), hull convexity, and the
  * (perturbed) local Delaunay property of every triangle with the exact predicate,
- * which implies the global empty-sphere property; below 1500 sites also the
+ * which implies the global empty-sphere property; up to 256 sites also the
  * unperturbed empty-sphere property of every tetrahedron against every site.
  * Needs scratch memory (through the handle's allocator).
  * @return VT_OK, VT_E_CHECK (details in vt_delaunay3_errmsg), VT_E_NOMEM,

@@ -270,5 +270,6 @@ int vt_cmd_report(int argc, char **argv);
 int vt_cmd_render(int argc, char **argv);
 int vt_cmd_plot(int argc, char **argv);
 int vt_cmd_export(int argc, char **argv);
+int vt_cmd_tetra(int argc, char **argv);
 
 #endif

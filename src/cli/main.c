@@ -73,6 +73,7 @@ static void usage(FILE *f)
                "                original input (tiles, errors, bytes, bits/sample, ratio)\n"
                "  render        hillshaded PNG preview of a stream level or an original\n"
                "                raster, optionally with its Voronoi tiles\n"
+               "  tetra         3-D Delaunay tetrahedra and Voronoi cells of x y z points (VTK)\n"
                "  triangulate   build a Delaunay triangulation of a generated point set,\n"
                "                self-check it and print statistics\n"
                "  help          this text\n"
@@ -116,6 +117,8 @@ int main(int argc, char **argv)
         return vt_cmd_plot(argc - 1, argv + 1);
     if (!strcmp(cmd, "export"))
         return vt_cmd_export(argc - 1, argv + 1);
+    if (!strcmp(cmd, "tetra"))
+        return vt_cmd_tetra(argc - 1, argv + 1);
     vt_cli_fail(VT_EXIT_USAGE, NULL, "unknown command '%s'", cmd);
     usage(stderr);
     return VT_EXIT_USAGE;

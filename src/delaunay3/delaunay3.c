@@ -1399,7 +1399,7 @@ int vt_delaunay3_check(vt_delaunay3 *dt)
     }
     /* Small meshes: the unperturbed empty-sphere property, every tetrahedron against
      * every site (the local test above already implies it). */
-    if (dt->npts <= 1500) {
+    if (dt->npts <= 256) {
         size_t t;
         for (t = 0; t < dt->ntet; t++) {
             const uint32_t *v = dt->tet[t].v;

@@ -18,6 +18,10 @@ vt_unit_test(test_hierarchy)
 vt_unit_test(test_alloc)
 vt_unit_test(test_rangecoder)
 vt_unit_test(test_stream)
+# the 3-D core: tetrahedralisation, Voronoi cells, Sibson; allocation failures
+vt_unit_test(test_delaunay3)
+vt_unit_test(test_voronoi3)
+vt_unit_test(test_alloc3)
 vt_unit_test(test_geo)
 # the projection checks need GeographicLib in the library; without it test_geo checks
 # the plain-C parts and that the stubs name the missing library
