@@ -3,7 +3,7 @@
 # .editorconfig basics (no tabs in C code, no trailing whitespace, final newline).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-files=$(git ls-files '*.c' '*.h' 2>/dev/null || find src include tests data-gen -name '*.[ch]')
+files=$(git ls-files '*.c' '*.h' '*.cpp' 2>/dev/null || find src include tests data-gen -name '*.[ch]' -o -name '*.cpp')
 bad=0
 if command -v clang-format >/dev/null; then
     for f in $files; do

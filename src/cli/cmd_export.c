@@ -36,7 +36,7 @@ static void export_usage(FILE *f)
         "usage: voroterra export IN.vtz [--level K] [--tin FILE.vtp] [--tiles FILE.vtp]\n"
         "                        [--grid FILE.vti [--raster WxH]] [--points FILE.vtp [--at "
         "P.xyz]]\n"
-        "                        [--against ORIGINAL [--size WxH]] [--quiet]\n"
+        "                        [--against ORIGINAL [--size WxH | --channel NAME]] [--quiet]\n"
         "\n"
         "Write one level of the progressive stream IN.vtz ('-' = stdin) as VTK XML files for\n"
         "ParaView (appended binary, zlib), in the input's coordinates.  At least one of:\n"
@@ -64,9 +64,12 @@ static void export_usage(FILE *f)
         "  --raster WxH       --grid on a W x H raster (W, H >= 2) spanning the data's extent\n"
         "                     (grids: corner samples; scattered: the bounding box); needed for\n"
         "                     scattered streams; nodes outside the sites' hull are NaN\n"
-        "  --against ORIGINAL the input the stream was made from: grids NAME.f32 with\n"
-        "                     NAME.json (or --size WxH), scattered NAME.xyz\n"
+        "  --against ORIGINAL the input the stream was made from, read as compress reads it:\n"
+        "                     grids NAME.f32 with NAME.json (or --size WxH), NAME.exr or\n"
+        "                     NAME.asc; scattered streams NAME.xyz\n"
         "  --size WxH         grid size of a bare .f32 original\n"
+        "  --channel NAME     the channel of an .exr original (default: Z, else Y, else the\n"
+        "                     only channel)\n"
         "  --quiet            no summary line on stderr\n"
         "\n"
         "Tile ownership is the library's: a sample belongs to its nearest site, ties to the\n"
@@ -81,7 +84,7 @@ static void export_usage(FILE *f)
 }
 
 struct opts {
-    const char *input, *tin, *tiles, *grid, *points, *at, *against;
+    const char *input, *tin, *tiles, *grid, *points, *at, *against, *channel;
     long long level;      /* -1: the last */
     unsigned long rw, rh; /* --raster, 0 = none */
     unsigned long sw, sh; /* --size, 0 = none */
@@ -638,6 +641,11 @@ static int parse_args(int argc, char **argv, struct opts *o, int *done)
                 return vt_cli_fail(VT_EXIT_USAGE, cmd, "--against needs the original input file");
             o->against = v;
             a++;
+        } else if (!strcmp(s, "--channel")) {
+            if (!v || !*v)
+                return vt_cli_fail(VT_EXIT_USAGE, cmd, "--channel needs an .exr channel name");
+            o->channel = v;
+            a++;
         } else if (!strcmp(s, "--size")) {
             if (vt_cli_parse_wxh(v, VT_COORD_MAX, &o->sw, &o->sh))
                 return vt_cli_fail(VT_EXIT_USAGE, cmd, "--size needs WxH, e.g. 336x459");
@@ -676,8 +684,9 @@ static int parse_args(int argc, char **argv, struct opts *o, int *done)
         return vt_cli_fail(VT_EXIT_USAGE, cmd, "--at gives the positions of --points");
     if (o->rw && !o->grid)
         return vt_cli_fail(VT_EXIT_USAGE, cmd, "--raster sets the raster of --grid");
-    if (o->sw && !o->against)
-        return vt_cli_fail(VT_EXIT_USAGE, cmd, "--size is the grid size of --against ORIGINAL.f32");
+    if ((o->sw || o->channel) && !o->against)
+        return vt_cli_fail(VT_EXIT_USAGE, cmd, "%s describes --against ORIGINAL",
+                           o->sw ? "--size" : "--channel");
     if (o->against && !strcmp(o->input, "-") && !strcmp(o->against, "-"))
         return vt_cli_fail(VT_EXIT_USAGE, cmd, "the stream and the original cannot both be stdin");
     if (o->at && !strcmp(o->at, "-") &&
@@ -731,7 +740,8 @@ int vt_cmd_export(int argc, char **argv)
     c.o = &o, c.target = SIZE_MAX;
 
     if (o.against) {
-        if ((code = vt_cli_original_read(cmd, o.against, o.sw, o.sh, &orig)) != VT_EXIT_OK)
+        struct vt_cli_raster_opts ro = { o.sw, o.sh, o.channel };
+        if ((code = vt_cli_original_read_raster(cmd, o.against, &ro, &orig)) != VT_EXIT_OK)
             goto out;
         have_orig = 1;
         c.orig = &orig;

@@ -157,6 +157,8 @@ expect 1 'two outputs name the same file' -- export "$tmp/g.vtz" --tin "$tmp/e1.
 expect 1 '--at gives the positions of --points' -- export "$tmp/p.vtz" --tin "$tmp/e1.vtp" \
     --at "$tmp/at.xyz"
 expect 1 "unknown option '--bogus'" -- export "$tmp/g.vtz" --bogus
+expect 1 '--channel describes --against ORIGINAL' -- export "$tmp/g.vtz" --tin "$tmp/e1.vtp" \
+    --channel Z
 "$datagen" caldera --size 20x20 -o "$tmp/small.f32" >/dev/null 2>&1
 expect 2 'small\.f32: 20x20 samples, but .* is a 40x30 grid' -- export "$tmp/g.vtz" \
     --tiles "$tmp/e1.vtp" --against "$tmp/small.f32"
