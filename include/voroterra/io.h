@@ -55,7 +55,8 @@ VT_API void vt_io_points_free(struct vt_points *p);
 /*
  * Quantise scattered points onto the site lattice: X = round((x - x0) / step).  The
  * step is the largest power of ten (10^-9 .. 10^6) on which every coordinate lies
- * within 1e-6 of a step and the extent fits in 2^30 - 1 steps; otherwise
+ * within 1e-6 of a step, the step is not wider than the extent (unless all points
+ * coincide) and the extent fits in 2^30 - 1 steps; otherwise
  * extent / (2^30 - 1).  Points falling on the same lattice point are merged (the
  * first one is kept); their count is returned.
  *   xy OUT [2*n] lattice coordinates (caller-allocated), keep OUT [n] 1 = kept.

@@ -311,7 +311,7 @@ int vt_cmd_compress(int argc, char **argv)
         } else if (!strcmp(o, "--quant")) {
             char *end;
             if (!v || !((quant = strtod(v, &end)) > 0) || (*end && strcmp(end, "%")) ||
-                !(quant < 1e300))
+                !(quant < 1e290))
                 return vt_cli_fail(VT_EXIT_USAGE, cmd,
                                    "--quant needs a positive step, e.g. 0.5 or 0.05%%");
             quant_pct = *end == '%';

@@ -354,6 +354,10 @@ int vt_io_quantise(const struct vt_points *p, struct vt_lattice *lat, int32_t *x
         double s = pow(10.0, k);
         if (ext / s > (double)VT_COORD_MAX)
             break;
+        /* a step wider than the extent would put every point within the tolerance
+         * of one lattice point (and merge them): the data only lies on it if flat */
+        if (s > ext && ext > 0)
+            continue;
         if (on_step(p, minx, miny, s)) {
             step = s;
             lat->decimals = -k;

@@ -233,6 +233,13 @@ static int process(vt_decoder *d)
             d->stage = ST_HEAD;
             continue;
         }
+        if (d->stage == ST_END) {
+            /* nothing may follow the end chunk, however the bytes are split */
+            if (avail == 0)
+                break;
+            return set_fail(d, VT_E_CORRUPT, "%zu byte(s) after the end chunk at byte %llu", avail,
+                            (unsigned long long)d->offset);
+        }
         if (avail < 8)
             break;
         memcpy(tag, p, 4);
@@ -295,8 +302,8 @@ int vt_decoder_feed(vt_decoder *d, const void *data, size_t len)
     if (d->stage == ST_STOPPED || len == 0)
         return VT_OK;
     if (d->stage == ST_END)
-        return set_fail(d, VT_E_CORRUPT, "data after the end chunk at byte %llu",
-                        (unsigned long long)d->offset);
+        return set_fail(d, VT_E_CORRUPT, "%zu byte(s) after the end chunk at byte %llu",
+                        d->len + len, (unsigned long long)d->offset);
     if (d->len + len > d->cap &&
         vt__grow(&d->al, (void **)&d->buf, &d->cap, d->len + len, 1) != VT_OK)
         return set_fail(d, VT_E_NOMEM, "out of memory buffering input");
@@ -316,6 +323,11 @@ int vt_decoder_finish(vt_decoder *d)
     if (!d->have_header)
         return set_fail(d, VT_E_TRUNCATED, "the stream ends inside its %s (byte %llu)",
                         d->stage == ST_MAGIC ? "magic" : "header",
+                        (unsigned long long)(d->offset + d->len));
+    if (d->stage == ST_MASK)
+        return set_fail(d, VT_E_TRUNCATED,
+                        "the stream ends inside its no-data mask chunk (byte %llu): no level "
+                        "complete",
                         (unsigned long long)(d->offset + d->len));
     if (d->done < d->hd.info.nlevels)
         return set_fail(d, VT_E_TRUNCATED,

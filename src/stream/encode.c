@@ -55,8 +55,9 @@ int vt_stream_encode(const vt_hierarchy *h, const struct vt_stream_geometry *geo
     vt_hierarchy_params_get(h, &prm);
     vt_hierarchy_info(h, &hi);
     nlev = vt_hierarchy_level_count(h);
-    if (!(prm.quant_step > 0) || nlev == 0 || nlev > VT__MAX_LEVELS || !(geo->dx > 0) ||
-        !(geo->dy > 0) || !isfinite(geo->x0) || !isfinite(geo->y0))
+    if (!(prm.quant_step > 0) || !(prm.quant_step < VT__MAX_QUANT) || nlev == 0 ||
+        nlev > VT__MAX_LEVELS || !(geo->dx > 0) || !(geo->dy > 0) || !isfinite(geo->x0) ||
+        !isfinite(geo->y0))
         return VT_E_INVALID;
     grid = vt_hierarchy_grid_size(h, &w, &hh);
     sx = grid && prm.grid_sx ? prm.grid_sx : 1;

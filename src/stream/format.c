@@ -307,7 +307,9 @@ int vt__header_parse(const uint8_t *p, size_t n, const struct vt_allocator *al,
         if (!finite_all(f, sizeof f / sizeof *f))
             BAD("header: a non-finite number");
     }
-    if (!(in->quant > 0) || !(in->zmax >= in->zmin) || !(in->geo.dx > 0) || !(in->geo.dy > 0))
+    /* heights are k*q with |k| < 2^30: q must keep them (and their sums) finite */
+    if (!(in->quant > 0) || !(in->quant < VT__MAX_QUANT) || !(in->zmax >= in->zmin) ||
+        !(in->geo.dx > 0) || !(in->geo.dy > 0))
         BAD("header: value step, height range or spacing out of bounds");
     if (in->bbox[0] < 0 || in->bbox[1] < 0 || in->bbox[2] < in->bbox[0] ||
         in->bbox[3] < in->bbox[1] || in->bbox[2] > VT_COORD_MAX || in->bbox[3] > VT_COORD_MAX)

@@ -30,6 +30,7 @@
 #define VT__MAX_LEVELS 4096u
 #define VT__MAX_GEOREF (1u << 20)
 #define VT__MAX_HEIGHT_STEPS ((int64_t)1 << 30) /* |height / q| bound */
+#define VT__MAX_QUANT 1e290                     /* q * 2^30 stays far from overflow */
 
 /* Growable output buffer. */
 struct vt__wbuf {

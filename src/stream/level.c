@@ -350,6 +350,35 @@ static int height_ok(int64_t k)
     return k > -VT__MAX_HEIGHT_STEPS && k < VT__MAX_HEIGHT_STEPS;
 }
 
+/* Grids: every data cell lies inside or on the polygon s[nh] (counter-clockwise):
+ * each row's outermost data cells are left of or on every edge.  (A point left of
+ * every edge of a closed chain is inside the chain's convex hull, so this also
+ * rejects a damaged, non-convex or clockwise polygon that misses data.)  Guarantees
+ * that every sample can be evaluated.  O(rows x nh). */
+static int covers(const struct vt__level_state *L, const struct vt__site *s, size_t nh)
+{
+    size_t r, c, i;
+    for (r = 0; r < L->h; r++) {
+        const uint8_t *b = L->blocked + r * L->w;
+        size_t c0 = L->w, c1 = 0;
+        for (c = 0; c < L->w; c++)
+            if (!b[c]) {
+                c0 = c0 == L->w ? c : c0;
+                c1 = c;
+            }
+        if (c0 == L->w)
+            continue;
+        for (i = 0; i < nh; i++) {
+            struct vt__site p0 = { (int32_t)c0, (int32_t)r, 0 },
+                            p1 = { (int32_t)c1, (int32_t)r, 0 };
+            const struct vt__site *a = &s[i], *bb = &s[(i + 1) % nh];
+            if (cross(a, bb, &p0) < 0 || cross(a, bb, &p1) < 0)
+                return 0;
+        }
+    }
+    return 1;
+}
+
 /* The hull's vertices counter-clockwise from the smallest (x, y), as deltas. */
 static int code_hull(struct vt__level_state *L, struct vt__coder *c, struct vt__site *s,
                      size_t *nh_io, size_t n)
@@ -378,9 +407,12 @@ static int code_hull(struct vt__level_state *L, struct vt__coder *c, struct vt__
         if (L->grid && L->blocked[(size_t)y * L->w + (size_t)x])
             return fail(L, c, "level 0: hull vertex on a no-data cell");
         s[i].x = (int32_t)x, s[i].y = (int32_t)y, s[i].k = (int32_t)k;
+    }
+    if (L->grid && !covers(L, s, nh))
+        return fail(L, c, "level 0: the hull leaves data samples outside");
+    for (i = 0; i < nh; i++)
         if ((r = insert(L, c, &s[i])) != VT_OK)
             return r;
-    }
     return VT_OK;
 }
 
@@ -425,6 +457,8 @@ int vt__level_code(struct vt__level_state *L, struct vt__coder *c, size_t level,
             return fail(L, c, "a site outside the hull of level 0");
         if (r != VT_OK)
             return r;
+        if (!(fabs(p / L->q) < (double)VT__MAX_HEIGHT_STEPS))
+            return fail(L, c, "a prediction out of range"); /* only from damaged data */
         pk = (int64_t)nearbyint(p / L->q); /* |p / q| < 2^30: a convex combination */
         ctx = ctx >= VT__VAL_CTX ? VT__VAL_CTX - 1 : ctx;
         if (c->e)
