@@ -2,6 +2,9 @@ add_subdirectory(unit)
 add_subdirectory(fuzz)
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:voroterra_cli>
   $<TARGET_FILE:vt_datagen_cli>)
+# voroterra tetra: 3-D tetrahedra and Voronoi cells as VTK XML, parsed back with python3
+add_test(NAME cli_tetra COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/tetra_test.sh
+  $<TARGET_FILE:voroterra_cli>)
 # Conformance streams (docs/FORMAT.md): valid goldens through the CLI (byte-identical
 # re-encoding, decode, report), damaged ones through the library and the CLI.
 add_executable(golden_errors golden/golden_errors.c)

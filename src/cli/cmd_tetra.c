@@ -409,9 +409,8 @@ static int parse(int argc, char **argv, struct topts *o, int *done)
         } else if (!strcmp(s, "--quiet") || !strcmp(s, "-q")) {
             o->quiet = 1;
         } else if (s[0] == '-' && s[1] != 0) {
-            vt_cli_fail(VT_EXIT_USAGE, cmd, "unknown option '%s'", s);
-            tetra_usage(stderr);
-            return VT_EXIT_USAGE;
+            return vt_cli_fail(VT_EXIT_USAGE, cmd, "unknown option '%s' (see voroterra tetra --help)",
+                               s);
         } else if (o->input) {
             return vt_cli_fail(VT_EXIT_USAGE, cmd, "more than one input file ('%s', '%s')",
                                o->input, s);

@@ -6,7 +6,7 @@ if(GIT_FOUND)
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE VT_COMMIT
     OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 endif()
-add_executable(vt_bench vt_bench.c bench_stream.c)
+add_executable(vt_bench vt_bench.c bench_stream.c bench_delaunay3.c)
 set_target_properties(vt_bench PROPERTIES OUTPUT_NAME vt-bench)
 target_link_libraries(vt_bench PRIVATE voroterra vt_datagen)
 target_compile_options(vt_bench PRIVATE ${VT_WARNINGS})

@@ -12,6 +12,8 @@ int vt_bench_measure_args(const char *bench, const char *name, size_t n, char *c
                           int reps);
 
 int vt_bench_stream(int argc, char **argv);
+/* vt-bench delaunay3 (bench_delaunay3.c); also its child runs (argv[0] = "--child"). */
+int vt_bench_delaunay3(int argc, char **argv);
 int vt_bench_stream_child(const char *path);
 
 #endif

@@ -689,6 +689,7 @@ static void usage(FILE *f)
             "  delaunay [--reps N] [--n N] [--grid W] [--case "
             "random-batch|random-incremental-hint|grid-batch]\n"
             "  sibson [--reps N] [--case NAME] [--dump DIR]\n"
+            "  delaunay3 [--reps N] [--n N] [--seed S] [--case uniform|lattice|clustered]\n"
             "  encode [--reps N] [--case NAME|scaling] [--data DIR]\n"
             "  stream [--reps N] [--case sizes|haar|decode] [--data DIR] [--symbols DIR]\n"
             "One JSON line per case (median and min of N >= 3 runs, each in its own process).\n");
@@ -724,6 +725,8 @@ int main(int argc, char **argv)
         vt_bench_print_meta();
         return bench_delaunay(argc - 2, argv + 2);
     }
+    if (!strcmp(argv[1], "delaunay3"))
+        return vt_bench_delaunay3(argc - 2, argv + 2);
     fprintf(stderr, "vt-bench: unknown benchmark '%s'\n", argv[1]);
     usage(stderr);
     return 1;
