@@ -108,6 +108,24 @@ cmp -s "$tmp/tin.vtp" "$tmp/tin_b.vtp" || fail "two exports of the same TIN diff
 "$bin" export - --tin "$tmp/tin_c.vtp" --quiet <"$tmp/g.vtz" || fail "export from stdin"
 cmp -s "$tmp/tin.vtp" "$tmp/tin_c.vtp" || fail "export from stdin differs"
 
+# ---- a lon/lat grid: an anisotropic lattice (column c, row r at (c*sx, r*sy), sx != sy) --
+if "$bin" --version | grep -Eq 'optional formats:.*\bgeographiclib\b'; then
+    "$datagen" caldera --size 60x50 --box 234,48,236,49.1 -o "$tmp/ll.f32" >/dev/null 2>&1
+    "$bin" compress "$tmp/ll.f32" --crs lonlat --levels 40,150 --tiles 150 -o "$tmp/ll.vtz" \
+        --quiet >/dev/null || fail "compress lon/lat grid"
+    "$bin" info "$tmp/ll.vtz" | grep -Eq '^lattice scale +sx [0-9]+, sy [0-9]+' ||
+        fail "lon/lat grid: no lattice scale in info"
+    "$bin" info "$tmp/ll.vtz" | grep -Eq '^lattice scale +sx ([0-9]+), sy \1 ' &&
+        fail "lon/lat grid: sx = sy, the anisotropic case is not exercised"
+    "$bin" decode "$tmp/ll.vtz" -o "$tmp/lld.f32" --sites "$tmp/lls.xyz" --quiet
+    "$bin" decode "$tmp/ll.vtz" -o "$tmp/lld.xyz" --quiet
+    expect 0 'TIN 150 points' -- export "$tmp/ll.vtz" --tin "$tmp/lltin.vtp" \
+        --tiles "$tmp/lltiles.vtp" --grid "$tmp/llgrid.vti" --against "$tmp/ll.f32"
+    vcheck tin "$tmp/lltin.vtp" "$tmp/lls.xyz" 40,150 1
+    vcheck tiles "$tmp/lltiles.vtp" "$tmp/lls.xyz" grid "$tmp/ll.f32" "$tmp/lld.xyz" 1
+    vcheck grid "$tmp/llgrid.vti" "$tmp/lld.f32" "$tmp/ll.f32" "$tmp/lld.xyz"
+fi
+
 # ---- scattered points with duplicates -------------------------------------------------
 "$datagen" franke --points 600 --box 0,0,100,80 --duplicates 0.05 -o "$tmp/p.xyz" \
     >/dev/null 2>&1 || fail "vt-datagen points"
