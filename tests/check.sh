@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
 # The whole test suite, as CI runs it: install what is missing, then
 #   1. gcc Release build with -Werror, full ctest;
-#   2. clang Release build with -Werror (compile check + ctest);
+#   2. clang Release build with -Werror, shared library (compile check + ctest);
 #   3. gcc Debug build with ASan + UBSan, full ctest;
-#   4. a short libFuzzer run of every fuzz target under ASan+UBSan (clang);
-#   5. formatting check (clang-format, .editorconfig basics).
+#   4. gcc Release build with every optional format off, full ctest;
+#   5. a short libFuzzer run of every fuzz target under ASan+UBSan (clang);
+#   6. formatting check (clang-format, .editorconfig basics).
+# Builds 1-3 have every optional format on (VT_REQUIRE_ALL_FEATURES: a missing one
+# fails the configure step instead of turning it off).
 # Benchmarks are never run here (see docs/PERFORMANCE.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -12,22 +15,31 @@ VT_SETUP_NO_BUILD=1 bash .ci/setup.sh
 jobs="$(nproc)"
 
 echo "== gcc Release"
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DCMAKE_C_COMPILER=gcc -DVT_WERROR=ON
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DCMAKE_C_COMPILER=gcc -DVT_WERROR=ON \
+    -DVT_REQUIRE_ALL_FEATURES=ON
 cmake --build build -j"$jobs"
 ctest --test-dir build --output-on-failure -j"$jobs"
 
-echo "== clang Release"
+echo "== clang Release, shared library"
 cmake -S . -B build-clang -DCMAKE_BUILD_TYPE=Release -DCMAKE_C_COMPILER=clang -DVT_WERROR=ON \
-    -DVT_BUILD_BENCH=OFF
+    -DVT_BUILD_BENCH=OFF -DBUILD_SHARED_LIBS=ON -DVT_REQUIRE_ALL_FEATURES=ON
 cmake --build build-clang -j"$jobs"
 ctest --test-dir build-clang --output-on-failure -j"$jobs"
 
 echo "== gcc Debug + ASan/UBSan"
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_C_COMPILER=gcc -DVT_SANITIZE=ON \
-    -DVT_WERROR=ON -DVT_BUILD_BENCH=OFF
+    -DVT_WERROR=ON -DVT_BUILD_BENCH=OFF -DVT_REQUIRE_ALL_FEATURES=ON
 cmake --build build-asan -j"$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir build-asan --output-on-failure -j"$jobs"
+
+echo "== gcc Release, no optional formats"
+# everything optional stays optional: the build and every test without OpenEXR,
+# GeographicLib, VTK and libpng (their tests check the clear "not in this build" errors)
+cmake -S . -B build-minimal -DCMAKE_BUILD_TYPE=Release -DCMAKE_C_COMPILER=gcc -DVT_WERROR=ON \
+    -DVT_BUILD_BENCH=OFF -DVT_WITH_EXR=OFF -DVT_WITH_GEO=OFF -DVT_WITH_VTK=OFF -DVT_WITH_PNG=OFF
+cmake --build build-minimal -j"$jobs"
+ctest --test-dir build-minimal --output-on-failure -j"$jobs"
 
 echo "== fuzz (short)"
 # VT_SANITIZE adds -fno-sanitize-recover=all, so that UBSan findings stop the fuzzer.

@@ -16,7 +16,14 @@
 extern "C" {
 #endif
 
-#if defined(VT_SHARED) && defined(VT_BUILDING_LIBRARY)
+/*
+ * VT_API marks the public functions.  The library is compiled with hidden visibility
+ * and VT_BUILDING_LIBRARY; a shared build also defines VT_SHARED (for its users too:
+ * the CMake target and voroterra.pc carry it), and then only VT_API functions are
+ * exported (cmake/voroterra.map makes sure nothing else is).  For users, and in a
+ * static library, VT_API is empty: ELF needs no import marking.
+ */
+#if defined(VT_SHARED) && defined(VT_BUILDING_LIBRARY) && (defined(__GNUC__) || defined(__clang__))
 #define VT_API __attribute__((visibility("default")))
 #else
 #define VT_API

@@ -129,7 +129,12 @@ if [ -n "$shared" ] && command -v nm >/dev/null; then
     internal="$(printf '%s\n' "$syms" | grep '^vt__' || true)"
     [ -z "$others" ] || fail "libvoroterra.so exports non-vt_ symbols: $(echo $others | head -c 300)"
     [ -z "$internal" ] || fail "libvoroterra.so exports internal vt__ symbols: $(echo $internal | head -c 300)"
-    printf '%s\n' "$syms" | grep -qx vt_strerror || fail "libvoroterra.so does not export vt_strerror"
+    # and all of it: every VT_API function of the installed headers
+    declared="$(cat "$prefix"/include/voroterra.h "$prefix"/include/voroterra/*.h | tr '\n' ' ' |
+        grep -oE 'VT_API[^;(]*\(' | grep -oE 'vt_[a-z0-9_]+ *\($' | tr -d ' (' | sort -u)"
+    missing="$(comm -23 <(printf '%s\n' "$declared") <(printf '%s\n' "$syms" | sort -u))"
+    [ -n "$declared" ] || fail "no VT_API declarations found in the installed headers"
+    [ -z "$missing" ] || fail "libvoroterra.so lacks VT_API functions: $(echo $missing | head -c 300)"
     soname="$(objdump -p "$libdir/libvoroterra.so" 2>/dev/null | awk '/SONAME/ { print $2 }')"
     [ -z "$soname" ] || [ -e "$libdir/$soname" ] || fail "SONAME $soname is not installed"
 fi
