@@ -42,3 +42,16 @@ set_tests_properties(install PROPERTIES TIMEOUT 120)
 if(VT_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+# OpenEXR and ESRI ASCII rasters through the CLI (compress, decode, report); vt-exr-tool
+# writes the test's EXR inputs and reads outputs back with the OpenEXRCore API itself.
+# Without OpenEXR in the build the script checks the "no OpenEXR support" errors.
+if(VT_HAVE_EXR)
+  add_executable(vt_exr_tool cli/exr_tool.c)
+  target_link_libraries(vt_exr_tool PRIVATE OpenEXR::OpenEXRCore m)
+  target_compile_options(vt_exr_tool PRIVATE ${VT_WARNINGS})
+  set(VT_EXR_TOOL $<TARGET_FILE:vt_exr_tool>)
+else()
+  set(VT_EXR_TOOL none)
+endif()
+add_test(NAME exr COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/exr_test.sh
+  $<TARGET_FILE:voroterra_cli> $<TARGET_FILE:vt_datagen_cli> ${VT_EXR_TOOL})

@@ -495,7 +495,9 @@ int vt__io_read_exr_mem(const char *name, const uint8_t *data, size_t len, const
             dx > 0 && dy > 0) {
             g->x0 = x0, g->y0 = y0, g->dx = dx, g->dy = dy;
         } else {
-            g->x0 = dw.min.x, g->y0 = -(double)dw.min.y, g->dx = g->dy = 1.0;
+            /* negated as an integer: y = 0 must give +0 as a .f32 does, and gcc 12 -O2
+             * folds 0.0 - (double)y into -(double)y, which is -0 */
+            g->x0 = dw.min.x, g->y0 = (double)(-(int64_t)dw.min.y), g->dx = g->dy = 1.0;
         }
         if (exr_attr_get_string(ctx, 0, "voroterra.name", &sl, &s) == EXR_ERR_SUCCESS && s &&
             sl > 0) {

@@ -291,6 +291,7 @@ static void test_scanline_types(void)
         if (r == VT_OK) {
             check_grid(what, &g, dw, 0, EXR_PIXEL_FLOAT, v_smooth);
             CHECK(g.x0 == 0 && g.y0 == 0 && g.dx == 1 && g.dy == 1, "%s: geometry", what);
+            CHECK(!signbit(g.y0), "%s: y0 is -0 (a stream would differ from the .f32's)", what);
             CHECK(!strcmp(g.name, "f"), "%s: name '%s'", what, g.name);
         }
         vt_io_grid_free(&g);
