@@ -15,24 +15,6 @@
 #define WGS84_A 6378137.0
 #define WGS84_F (1.0 / 298.257223563)
 
-/* ground distance of a small lon/lat difference at lat, in metres (a local flat-earth
- * conversion: plenty for differences of nanodegrees) */
-static double ground(double dlon, double dlat, double lat)
-{
-    double dx = dlon * DEG * WGS84_A * cos(lat * DEG), dy = dlat * DEG * WGS84_A;
-    return sqrt(dx * dx + dy * dy);
-}
-
-static double wrap360(double d)
-{
-    d = fmod(d, 360.0);
-    if (d > 180)
-        d -= 360;
-    if (d < -180)
-        d += 360;
-    return d;
-}
-
 static void test_decimals_and_step(void)
 {
     double lon[3] = { -123.123456, -123.5, -122.000001 }, lat[3] = { 45.5, 45.25, 45.123 };
@@ -201,6 +183,24 @@ static void test_record(void)
 }
 
 #ifdef VT_HAVE_GEO
+
+/* ground distance of a small lon/lat difference at lat, in metres (a local flat-earth
+ * conversion: plenty for differences of nanodegrees) */
+static double ground(double dlon, double dlat, double lat)
+{
+    double dx = dlon * DEG * WGS84_A * cos(lat * DEG), dy = dlat * DEG * WGS84_A;
+    return sqrt(dx * dx + dy * dy);
+}
+
+static double wrap360(double d)
+{
+    d = fmod(d, 360.0);
+    if (d > 180)
+        d -= 360;
+    if (d < -180)
+        d += 360;
+    return d;
+}
 
 struct ref_point {
     double lat, lon;
