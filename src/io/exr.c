@@ -249,8 +249,8 @@ struct scratch {
 /* Decode the chunk described by ci into g at (col0, row0) of the data window; channel
  * ch is unpacked (as float) into the grid.  The other channels go to scratch: OpenEXR
  * 3.1.5's generic unpacker writes through a NULL decode_to_ptr instead of skipping the
- * channel (a crash at address 0 on any multi-channel file of mixed types), so every
- * channel gets somewhere to go. */
+ * channel (a crash at address 0, e.g. keeping a HALF channel of a file whose other
+ * channels are FLOAT), so every channel gets somewhere to go. */
 static exr_result_t decode_chunk(exr_context_t ctx, exr_decode_pipeline_t *dec, int *started,
                                  const exr_chunk_info_t *ci, int ch, struct vt_grid *g, size_t row0,
                                  size_t col0, struct scratch *sc)
