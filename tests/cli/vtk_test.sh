@@ -85,6 +85,7 @@ for row in '| 0 | 10 |' '| 1 | 30 |' '| 2 | 80 |'; do
 done
 "$bin" decode "$tmp/g.vtz" --level 0 -o "$tmp/d0.xyz" --sites "$tmp/s0.xyz" --quiet
 "$bin" decode "$tmp/g.vtz" --level 1 -o "$tmp/d1.xyz" --sites "$tmp/s1.xyz" --quiet
+"$bin" decode "$tmp/g.vtz" --level 1 -o "$tmp/d1.f32" --quiet
 "$bin" decode "$tmp/g.vtz" -o "$tmp/d2.f32" --sites "$tmp/s2.xyz" --quiet
 "$bin" decode "$tmp/g.vtz" -o "$tmp/d2.xyz" --quiet
 
@@ -97,6 +98,7 @@ vcheck grid "$tmp/grid.vti" "$tmp/d2.f32" "$tmp/g.f32" "$tmp/d2.xyz"
 expect 0 'residuals \(e2, einf\) need --against' -- export "$tmp/g.vtz" --level 1 \
     --tiles "$tmp/tiles1.vtp" --grid "$tmp/grid1.vti"
 vcheck tiles "$tmp/tiles1.vtp" "$tmp/s1.xyz" grid "$tmp/g.f32" - 1
+vcheck grid "$tmp/grid1.vti" "$tmp/d1.f32"
 "$bin" export "$tmp/g.vtz" --level 0 --tin "$tmp/tin0.vtp" --quiet 2>"$tmp/err" ||
     fail "export --level 0"
 [ -s "$tmp/err" ] && fail "export --quiet printed: $(cat "$tmp/err")"
