@@ -321,8 +321,6 @@ int vt_cmd_plot(int argc, char **argv)
             logx = 1;
         } else if (!strcmp(o, "--logy")) {
             logy = 1;
-        } else if (!strcmp(o, "--loglog")) {
-            logx = logy = 1;
         } else if (!strcmp(o, "--size")) {
             if (vt_cli_parse_wxh(v, VT_CLI_CHART_MAX_SIDE, &cw, &ch) || cw < VT_CLI_CHART_MIN_W ||
                 ch < VT_CLI_CHART_MIN_H)
@@ -502,8 +500,8 @@ int vt_cmd_plot(int argc, char **argv)
         size_t drawn = 0;
         for (s = 0; s < nser; s++)
             drawn += ser[s].n;
-        fprintf(stderr, "voroterra plot: %s -> %s: %zu series, %zu points\n", input, out, nser,
-                drawn - skipped);
+        fprintf(stderr, "voroterra plot: %s -> %s: %zu series, %zu point%s\n", input, out, nser,
+                drawn - skipped, drawn - skipped == 1 ? "" : "s");
     }
     if (!quiet && missing)
         vt_cli_fail(0, cmd, "note: %s: %zu row(s) with a missing value not drawn", input, missing);

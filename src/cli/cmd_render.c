@@ -50,11 +50,12 @@ static void render_usage(FILE *f)
     fprintf(f,
             "usage: voroterra render IN -o OUT.png [--level K] [--size WxH] [--tiles] [--color]\n"
             "                        [--zfactor Z] [--azimuth DEG] [--altitude DEG]\n"
-            "                        [--nodata transparent|RRGGBB] [--quiet]\n"
+            "                        [--nodata transparent|RRGGBB] [--channel NAME] [--quiet]\n"
             "\n"
             "Write a hillshaded PNG preview of a height field: a level of the progressive\n"
-            "stream IN.vtz ('-' = stdin), or an original raster IN.f32 (with IN.json, or\n"
-            "--size WxH), so that originals and levels render alike.\n"
+            "stream IN.vtz ('-' = stdin), or an original raster - IN.f32 (with IN.json, or\n"
+            "--size WxH), IN.exr or IN.asc, read as compress reads it - so that originals\n"
+            "and levels render alike.\n"
             "\n"
             "  --level K       the stream level to render, 0-based as in 'decode --level'\n"
             "                  (default: the last level); not for an original\n"
@@ -72,6 +73,8 @@ static void render_usage(FILE *f)
             "                  Z = %g sqrt(extent_x extent_y) / amplitude; printed on stderr)\n"
             "  --azimuth DEG   light direction, clockwise from north (default 315)\n"
             "  --altitude DEG  light elevation above the horizon, 0..90 (default 45)\n"
+            "  --channel NAME  the channel of an .exr original (default: Z, else Y, else the\n"
+            "                  only channel)\n"
             "  --nodata C      colour of no-data pixels (grid no-data, outside the sites'\n"
             "                  hull): 'transparent' (default; the PNG is RGBA when such\n"
             "                  pixels exist, else RGB) or a hex colour RRGGBB (RGB)\n"
@@ -85,7 +88,7 @@ static void render_usage(FILE *f)
 }
 
 struct opts {
-    const char *input, *out;
+    const char *input, *out, *channel;
     long long level; /* -1: the last */
     unsigned long w, h;
     int tiles, color, quiet;
@@ -133,6 +136,13 @@ static int parse_hex_rgb(const char *s, uint8_t rgb[3])
     v = strtoul(s, &end, 16);
     rgb[0] = (uint8_t)(v >> 16), rgb[1] = (uint8_t)(v >> 8), rgb[2] = (uint8_t)v;
     return 0;
+}
+
+/* An original raster (else a stream). */
+static int is_raster(const char *path)
+{
+    return vt_cli_ends_with(path, ".f32") || vt_cli_ends_with(path, ".exr") ||
+           vt_cli_ends_with(path, ".asc");
 }
 
 static int parse_args(int argc, char **argv, struct opts *o, int *done)
@@ -191,6 +201,11 @@ static int parse_args(int argc, char **argv, struct opts *o, int *done)
                                    "--nodata needs 'transparent' or a colour RRGGBB, e.g. 808080");
             }
             a++;
+        } else if (!strcmp(s, "--channel")) {
+            if (!v || !*v)
+                return vt_cli_fail(VT_EXIT_USAGE, cmd, "--channel needs an .exr channel name");
+            o->channel = v;
+            a++;
         } else if (!strcmp(s, "--tiles")) {
             o->tiles = 1;
         } else if (!strcmp(s, "--color") || !strcmp(s, "--colour")) {
@@ -216,7 +231,12 @@ static int parse_args(int argc, char **argv, struct opts *o, int *done)
         return vt_cli_fail(VT_EXIT_USAGE, cmd, "no output: give -o OUT.png");
     if (strcmp(o->out, "-") && !vt_cli_ends_with(o->out, ".png"))
         return vt_cli_fail(VT_EXIT_USAGE, cmd, "%s: unknown output format (want .png)", o->out);
-    if (vt_cli_ends_with(o->input, ".f32")) {
+    if (vt_cli_ends_with(o->input, ".xyz"))
+        return vt_cli_fail(VT_EXIT_USAGE, cmd,
+                           "%s: scattered points have no raster to shade: compress them and "
+                           "render the stream",
+                           o->input);
+    if (is_raster(o->input)) {
         if (o->level >= 0)
             return vt_cli_fail(VT_EXIT_USAGE, cmd,
                                "--level needs a stream: %s is an original raster", o->input);
@@ -428,13 +448,13 @@ static int overlay_tiles(vt_decoder *d, const struct pixmap *pm, const struct fi
 static int load_original(const struct opts *o, struct field *f)
 {
     struct vt_grid g;
-    char err[1024];
+    struct vt_cli_raster_opts ro;
     size_t i, n;
-    int st;
+    int code;
     memset(&g, 0, sizeof g);
-    st = vt_io_read_f32(o->input, (uint32_t)o->w, (uint32_t)o->h, &g, err, sizeof err);
-    if (st != VT_OK)
-        return vt_cli_fail(st == VT_E_INVALID ? VT_EXIT_USAGE : VT_EXIT_DATA, cmd, "%s", err);
+    ro.w = o->w, ro.h = o->h, ro.channel = o->channel;
+    if ((code = vt_cli_read_raster(cmd, o->input, &ro, &g)) != VT_EXIT_OK)
+        return code;
     if (g.w > VT_PNG_SIDE_MAX || g.h > VT_PNG_SIDE_MAX) {
         vt_io_grid_free(&g);
         return vt_cli_fail(VT_EXIT_DATA, cmd, "%s: %ux%u is too large for a PNG (sides <= %u)",
@@ -495,7 +515,12 @@ int vt_cmd_render(int argc, char **argv)
     code = parse_args(argc, argv, &o, &finished);
     if (code != VT_EXIT_OK || finished)
         return code;
-    is_stream = !vt_cli_ends_with(o.input, ".f32");
+    is_stream = !is_raster(o.input);
+    if (is_stream && o.channel) {
+        code = vt_cli_fail(VT_EXIT_USAGE, cmd, "--channel applies to an .exr original, not %s",
+                           o.input);
+        goto out;
+    }
     {
         /* without libpng fail before any work */
         static const uint8_t one[3] = { 0, 0, 0 };

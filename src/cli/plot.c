@@ -22,6 +22,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include <assert.h>
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -329,6 +330,8 @@ static void lin_axis(struct axis *a, double lo, double hi)
         lo -= e, hi += e;
     }
     span = hi - lo;
+    if (!isfinite(span)) /* from beyond -DBL_MAX/2 to beyond DBL_MAX/2 */
+        span = DBL_MAX;
     raw = span / 5;
     mag = pow10i((int)floor(log10(raw)));
     step = raw <= mag ? mag : raw <= 2 * mag ? 2 * mag : raw <= 5 * mag ? 5 * mag : 10 * mag;
@@ -403,7 +406,8 @@ static int layout(const struct vt_cli_chart *c, struct drawing *d, size_t *skipp
     uint32_t W = c->width ? c->width : 800, H = c->height ? c->height : 500;
     int have_title = c->title && *c->title, have_xl = c->xlabel && *c->xlabel;
     int have_yl = c->ylabel && *c->ylabel, code = VT_CLI_CHART_OK;
-    char(*names)[256] = NULL;
+    char(*names)[256] = NULL, title[512] = "";
+    double legdy = 22;
 
     if (skipped)
         *skipped = 0;
@@ -455,6 +459,9 @@ static int layout(const struct vt_cli_chart *c, struct drawing *d, size_t *skipp
     T = have_title ? 48 : 20;
     B = H - 32 - (have_xl ? CAP_H + 14 : 0);
     L = crisp(L), R = crisp(R), T = crisp(T), B = crisp(B);
+    /* legend rows: 22 pixels apart, closer (down to 16) when many must fit */
+    if (c->nseries)
+        legdy = fmax(16, fmin(22, floor((B - T - 8) / (double)c->nseries)));
     ax->pix0 = L, ax->pix1 = R;
     ay->pix0 = B, ay->pix1 = T;
     thin_labels(ax, 1);
@@ -501,8 +508,11 @@ static int layout(const struct vt_cli_chart *c, struct drawing *d, size_t *skipp
         text(d, floor((L + R) / 2), H - 14, c->xlabel, A_MIDDLE, 0, 0, C_TEXT, "axis-label");
     if (have_yl)
         text(d, 12 + CAP_H, floor((T + B) / 2), c->ylabel, A_MIDDLE, 1, 0, C_TEXT, "axis-label");
-    if (have_title)
-        text(d, floor(W / 2.0), 30, c->title, A_MIDDLE, 0, 1, C_TEXT, "title");
+    if (have_title) {
+        snprintf(title, sizeof title, "%s", c->title);
+        fit_text(title, W - 24.0);
+        text(d, floor(W / 2.0), 30, title, A_MIDDLE, 0, 1, C_TEXT, "title");
+    }
     group_end(d);
 
     /* the series: a line through the points in order, then the markers over it */
@@ -538,10 +548,10 @@ static int layout(const struct vt_cli_chart *c, struct drawing *d, size_t *skipp
     if (c->nseries) {
         double lx = R + 14, ly = T;
         group(d, "legend", NULL);
-        rect(d, crisp(lx), ly, floor(legw), floor(22.0 * (double)c->nseries + 8), 1, C_GRID,
+        rect(d, crisp(lx), ly, floor(legw), floor(legdy * (double)c->nseries + 8), 1, C_GRID,
              "legend-box");
         for (s = 0; s < c->nseries; s++) {
-            double y = ly + 4 + 22.0 * (double)s + 11;
+            double y = ly + 4 + legdy * (double)s + legdy / 2;
             uint32_t rgb = palette[s % NPALETTE];
             line(d, lx + 8, y, lx + 34, y, 2, rgb, "legend-line");
             marker(d, lx + 21, y, (int)(s % M_COUNT), rgb, 4.5, "legend-mark", NULL, 0, 0);

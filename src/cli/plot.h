@@ -34,7 +34,7 @@ struct vt_cli_chart {
 /* Canvas limits (the layout needs room for labels and legend). */
 #define VT_CLI_CHART_MIN_W 480u
 #define VT_CLI_CHART_MIN_H 300u
-#define VT_CLI_CHART_MAX_SIDE 8192u
+#define VT_CLI_CHART_MAX_SIDE 4096u
 
 /* Results of vt_cli_chart_svg / vt_cli_chart_rgb. */
 enum {

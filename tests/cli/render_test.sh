@@ -42,6 +42,7 @@ nothing_left() { # nothing_left DIR: no file in DIR (no output, no temporary)
 }
 
 # ---- inputs ---------------------------------------------------------------------------
+mkdir -p "$tmp/empty" # stays empty: failing commands write here
 "$datagen" plane --size 40x30 -o "$tmp/plane.f32" >/dev/null 2>&1 || bad "vt-datagen plane"
 "$datagen" caldera --size 60x50 -o "$tmp/cal.f32" >/dev/null 2>&1 || bad "vt-datagen caldera"
 "$datagen" caldera --size 40x30 --holes 0.15 -o "$tmp/holes.f32" >/dev/null 2>&1 || bad "vt-datagen holes"
@@ -50,6 +51,8 @@ nothing_left() { # nothing_left DIR: no file in DIR (no output, no temporary)
     bad "compress cal"
 "$bin" compress "$tmp/holes.f32" --tiles 80 -o "$tmp/holes.vtz" --quiet >/dev/null 2>&1 || bad "compress holes"
 "$bin" compress "$tmp/pts.xyz" --tiles 200 -o "$tmp/pts.vtz" --quiet >/dev/null 2>&1 || bad "compress points"
+# level 0 ends at byte 318 of the 522, level 1 at 510 ('voroterra info'): cut inside level 1
+head -c 400 "$tmp/cal.vtz" >"$tmp/trunc.vtz"
 
 expect 0 'usage: voroterra render' -- render --help
 expect 0 'usage: voroterra plot' -- plot --help
@@ -98,6 +101,16 @@ if "$bin" --version | grep -q ' png'; then
     "$bin" render "$tmp/d1.f32" -o "$tmp/d1.png" --zfactor 0.5 -q 2>/dev/null || bad "render decoded f32"
     "$bin" render "$tmp/cal.vtz" -o "$tmp/v1.png" --zfactor 0.5 -q 2>/dev/null || bad "render vtz"
     check "level vs its decoded raster" -- close "$tmp/d1.png" "$tmp/v1.png" 1
+    # every raster format compress reads renders the same samples the same
+    "$bin" decode "$tmp/cal.vtz" -o "$tmp/d1.asc" --quiet 2>/dev/null || bad "decode -o .asc"
+    expect 0 'd1.asc -> ' -- render "$tmp/d1.asc" -o "$tmp/d1a.png" --zfactor 0.5
+    cmp -s "$tmp/d1a.png" "$tmp/d1.png" || bad "render of .asc and .f32 of the same samples differ"
+    if "$bin" --version | grep -q ' exr'; then
+        "$bin" decode "$tmp/cal.vtz" -o "$tmp/d1.exr" --quiet 2>/dev/null || bad "decode -o .exr"
+        expect 0 'd1.exr -> ' -- render "$tmp/d1.exr" -o "$tmp/d1e.png" --zfactor 0.5 --channel Z
+        cmp -s "$tmp/d1e.png" "$tmp/d1.png" || bad "render of .exr and .f32 of the same samples differ"
+        expect 1 "render: .*d1.exr: no channel 'Q'" -- render "$tmp/d1.exr" --channel Q -o "$tmp/empty/x.png"
+    fi
     "$bin" render "$tmp/cal.f32" -o "$tmp/o.png" 2>"$tmp/o.err" && "$bin" render "$tmp/cal.vtz" -o "$tmp/v.png" 2>"$tmp/v.err"
     [ "$(grep -o 'z-factor [0-9.e+-]*' "$tmp/o.err")" = "$(grep -o 'z-factor [0-9.e+-]*' "$tmp/v.err")" ] ||
         bad "the original and its stream get different default z-factors"
@@ -123,18 +136,19 @@ if "$bin" --version | grep -q ' png'; then
     cmp -s "$tmp/r1.png" "$tmp/t1.png" || bad "render --tiles: bytes differ between runs"
 
     # truncated streams: the last complete level with a warning, or exit 2 for a level
-    # (level 0 ends at byte 318 of the 522, level 1 at 510: 'voroterra info')
-    head -c 400 "$tmp/cal.vtz" >"$tmp/trunc.vtz"
     expect 0 'warning: .*rendering level 0 \(30 tiles\)' -- render "$tmp/trunc.vtz" -o "$tmp/tr.png"
     expect 2 'render: .*trunc.vtz: level 1 is not available' -- render "$tmp/trunc.vtz" --level 1 -o "$tmp/tr1.png"
     [ ! -e "$tmp/tr1.png" ] || bad "a failed render left its output"
+    # errors found in the input (a build without libpng stops before reading it)
+    expect 1 'render: --level 2 is out of range: .*cal.vtz has 2 levels, 0..1' -- render "$tmp/cal.vtz" --level 2 -o "$tmp/empty/x.png"
+    expect 2 'render: .*missing.vtz: cannot open' -- render "$tmp/missing.vtz" -o "$tmp/empty/x.png"
+    expect 2 'render: .*plane.json: not a voroterra stream \(bad magic\)' -- render "$tmp/plane.json" -o "$tmp/empty/x.png"
 else
     expect 2 'render: .*no PNG support' -- render "$tmp/cal.vtz" -o "$tmp/x.png"
     echo "note: this build has no libpng: PNG checks skipped"
 fi
 
 # usage and data errors: one line, nothing written
-mkdir -p "$tmp/empty"
 e="$tmp/empty"
 "$bin" render "$tmp/cal.vtz" --bogus -o "$e/x.png" 2>"$tmp/err" && bad "render --bogus succeeded"
 head -1 "$tmp/err" | grep -q "^voroterra render: unknown option '--bogus'$" || bad "render --bogus: $(head -1 "$tmp/err")"
@@ -142,14 +156,13 @@ expect 1 'render: no output: give -o OUT.png' -- render "$tmp/cal.vtz"
 expect 1 'render: .*x.jpg: unknown output format \(want .png\)' -- render "$tmp/cal.vtz" -o "$e/x.jpg"
 expect 1 'render: --level needs a stream' -- render "$tmp/cal.f32" --level 0 -o "$e/x.png"
 expect 1 'render: --tiles needs a stream' -- render "$tmp/cal.f32" --tiles -o "$e/x.png"
-expect 1 'render: --level 2 is out of range: .*cal.vtz has 2 levels, 0..1' -- render "$tmp/cal.vtz" --level 2 -o "$e/x.png"
+expect 1 'render: --channel applies to an .exr original' -- render "$tmp/cal.vtz" --channel Z -o "$e/x.png"
+expect 1 'render: .*pts.xyz: scattered points have no raster' -- render "$tmp/pts.xyz" -o "$e/x.png"
 expect 1 'render: --zfactor needs a positive number' -- render "$tmp/cal.vtz" --zfactor 0 -o "$e/x.png"
 expect 1 'render: --nodata needs' -- render "$tmp/cal.vtz" --nodata blue -o "$e/x.png"
 expect 1 'render: --altitude needs' -- render "$tmp/cal.vtz" --altitude 91 -o "$e/x.png"
 expect 1 'render: --size needs' -- render "$tmp/cal.vtz" --size 0x5 -o "$e/x.png"
-expect 2 'render: .*missing.vtz: cannot open' -- render "$tmp/missing.vtz" -o "$e/x.png"
 expect 2 'render: .*cal.f32' -- render "$tmp/cal.f32" -o "$tmp/cal.f32/x.png"
-expect 2 'render: .*bad magic|render: .*not a' -- render "$tmp/pts.xyz" -o "$e/x.png"
 nothing_left "$e"
 
 # ---- report --plot ------------------------------------------------------------------
@@ -207,7 +220,7 @@ expect 0 '1 series, 11 points' -- plot "$tmp/rd.csv" -o "$tmp/rd3.svg"
 check "plot defaults" -- svg "$tmp/rd3.svg" 'rms_pct=11'
 # several y columns
 printf 'tiles,linf_pct,l2_pct\n100,20,3\n1000,6,0.9\n' >"$tmp/err.csv"
-expect 0 '2 series, 4 points' -- plot "$tmp/err.csv" --x tiles --y l2_pct,linf_pct --loglog -o "$tmp/e.svg"
+expect 0 '2 series, 4 points' -- plot "$tmp/err.csv" --x tiles --y l2_pct,linf_pct --logx --logy -o "$tmp/e.svg"
 check "plot two y" -- svg "$tmp/e.svg" 'l2_pct=2;linf_pct=2'
 "$bin" plot "$tmp/rd.csv" --x bits_per_sample --y rms_pct --series codec -o "$tmp/rd4.svg" 2>/dev/null
 "$bin" plot "$tmp/rd.csv" --x bits_per_sample --y rms_pct --series codec -o "$tmp/rd5.svg" 2>/dev/null
