@@ -27,8 +27,10 @@ fail() {
 run() {
     local log="$1"
     shift
-    if ! "$@" >"$tmp/$log.log" 2>&1; then
-        echo "FAIL: $* (exit $?):"
+    local rc=0
+    "$@" >"$tmp/$log.log" 2>&1 || rc=$?
+    if [ "$rc" -ne 0 ]; then
+        echo "FAIL: $* (exit $rc):"
         tail -30 "$tmp/$log.log"
         fails=$((fails + 1))
         return 1
@@ -50,7 +52,9 @@ pc="$(find "$prefix" -name voroterra.pc -path '*/pkgconfig/*' | head -1)"
 config_file="$(find "$prefix" -name voroterraConfig.cmake | head -1)"
 [ -n "$pc" ] || fail "no voroterra.pc installed"
 [ -n "$config_file" ] || fail "no voroterraConfig.cmake installed"
-[ -n "$pc" ] && [ -n "$config_file" ] || finish
+if [ -z "$pc" ] || [ -z "$config_file" ]; then
+    finish
+fi
 libdir="$(dirname "$(dirname "$pc")")"
 cmakedir="$(dirname "$config_file")"
 [ "$cmakedir" = "$libdir/cmake/voroterra" ] || fail "CMake package in $cmakedir, not $libdir/cmake/voroterra"
@@ -92,7 +96,7 @@ if run consumer-configure "$cmake" -S "$src/tests/install/consumer" -B "$tmp/cma
     -DCMAKE_C_FLAGS="$extra" -DCMAKE_EXE_LINKER_FLAGS="$extra" &&
     run consumer-build "$cmake" --build "$tmp/cmake-build" --config "$config"; then
     exe="$(find "$tmp/cmake-build" -name consumer -type f -perm -u+x | head -1)"
-    if out="$(env -u LD_LIBRARY_PATH "$exe" 2>&1)"; then
+    if out="$(env -u LD_LIBRARY_PATH "$exe" "$tmp" 2>&1)"; then
         echo "find_package: $out"
     else
         fail "the find_package consumer failed: $out"
@@ -109,7 +113,7 @@ if command -v pkg-config >/dev/null; then
         # shellcheck disable=SC2086 # flags and extra are lists of flags
         if run pc-build "$cc" -std=c11 $extra "$src/tests/install/consumer/consumer.c" \
             -o "$tmp/pc-consumer" $flags -lm; then
-            if out="$(LD_LIBRARY_PATH="$libdir" "$tmp/pc-consumer" 2>&1)"; then
+            if out="$(LD_LIBRARY_PATH="$libdir" "$tmp/pc-consumer" "$tmp" 2>&1)"; then
                 echo "pkg-config: $out"
             else
                 fail "the pkg-config consumer failed: $out"
@@ -127,14 +131,14 @@ if [ -n "$shared" ] && command -v nm >/dev/null; then
     syms="$(nm -D --defined-only "$libdir/libvoroterra.so" | awk '{ print $NF }')"
     others="$(printf '%s\n' "$syms" | grep -v '^vt_' | grep -v '^_init$\|^_fini$' || true)"
     internal="$(printf '%s\n' "$syms" | grep '^vt__' || true)"
-    [ -z "$others" ] || fail "libvoroterra.so exports non-vt_ symbols: $(echo $others | head -c 300)"
-    [ -z "$internal" ] || fail "libvoroterra.so exports internal vt__ symbols: $(echo $internal | head -c 300)"
+    [ -z "$others" ] || fail "libvoroterra.so exports non-vt_ symbols: $(printf '%s' "$others" | tr '\n' ' ' | head -c 300)"
+    [ -z "$internal" ] || fail "libvoroterra.so exports internal vt__ symbols: $(printf '%s' "$internal" | tr '\n' ' ' | head -c 300)"
     # and all of it: every VT_API function of the installed headers
     declared="$(cat "$prefix"/include/voroterra.h "$prefix"/include/voroterra/*.h | tr '\n' ' ' |
         grep -oE 'VT_API[^;(]*\(' | grep -oE 'vt_[a-z0-9_]+ *\($' | tr -d ' (' | sort -u)"
     missing="$(comm -23 <(printf '%s\n' "$declared") <(printf '%s\n' "$syms" | sort -u))"
     [ -n "$declared" ] || fail "no VT_API declarations found in the installed headers"
-    [ -z "$missing" ] || fail "libvoroterra.so lacks VT_API functions: $(echo $missing | head -c 300)"
+    [ -z "$missing" ] || fail "libvoroterra.so lacks VT_API functions: $(printf '%s' "$missing" | tr '\n' ' ' | head -c 300)"
     soname="$(objdump -p "$libdir/libvoroterra.so" 2>/dev/null | awk '/SONAME/ { print $2 }')"
     [ -z "$soname" ] || [ -e "$libdir/$soname" ] || fail "SONAME $soname is not installed"
 fi
