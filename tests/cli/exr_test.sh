@@ -294,6 +294,64 @@ for r in range(h):
         best = min(range(len(s)), key=lambda k: ((s[k][0] - c) ** 2 + (s[k][1] - r) ** 2, s[k][0], s[k][1]))
         assert tile[r * w + c] == best, (r, c, tile[r * w + c], best)
 EOF
+# brute-force nearest site: tile.f32 sites.xyz W H SX SY MODE ... (grid: sites at
+# column, row = (x - x0)/dx, (y0 - y)/dy, lattice (c*sx, r*sy), ties to the smallest
+# lattice (x, y); points: --grid nodes over the input's bounding box, north row first)
+cat >"$tmp/nearest.py" <<'EOF'
+import math, struct, sys
+tile, sites, w, h, sx, sy, mode = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4]), int(sys.argv[5]), int(sys.argv[6]), sys.argv[7]
+t = struct.unpack('<%df' % (w * h), open(tile, 'rb').read())
+s = [tuple(map(float, l.split()[:2])) for l in open(sites) if l.strip()]
+if mode == 'grid':
+    x0, y0, dx, dy = map(float, sys.argv[8:12])
+    lat = [(round((x - x0) / dx) * sx, round((y0 - y) / dy) * sy) for x, y in s]
+    node = lambda r, c: (c * sx, r * sy)
+else:
+    x0, x1, y0, y1 = map(float, sys.argv[8:12])
+    lat = s   # input coordinates: one scale on both axes, y up
+    node = lambda r, c: (x0 + c * (x1 - x0) / (w - 1), y1 - r * (y1 - y0) / (h - 1))
+bad = inside = 0
+for r in range(h):
+    for c in range(w):
+        k = r * w + c
+        if math.isnan(t[k]):
+            continue
+        inside += 1
+        X, Y = node(r, c)
+        d = [(a - X) ** 2 + (b - Y) ** 2 for a, b in lat]
+        m = min(d)
+        tied = [i for i in range(len(d)) if d[i] <= m * (1 + 1e-12)]
+        if mode == 'grid':
+            tied = [min(tied, key=lambda i: lat[i])]
+        if int(t[k]) not in tied:
+            bad += 1
+assert inside > 0 and bad == 0, (inside, bad)
+EOF
+# scattered stream, --grid: nodes on the north-up lattice
+"$datagen" franke --points 600 --box 0,0,100,80 -o "$tmp/pts.xyz" >/dev/null 2>&1
+"$bin" compress "$tmp/pts.xyz" --tiles 120 -o "$tmp/pts.vtz" --quiet >/dev/null || fail "compress pts"
+expect 0 'outside the sites. hull' -- decode "$tmp/pts.vtz" -o "$tmp/p.exr" --grid 50x40 \
+    --tile-channel --sites "$tmp/psites.xyz"
+"$tool" dump "$tmp/p.exr" tile "$tmp/ptile.f32" >/dev/null || fail "dump points tile"
+bbox=$(awk 'NR == 1 { x0 = x1 = $1; y0 = y1 = $2 } { if ($1 < x0) x0 = $1; if ($1 > x1) x1 = $1;
+    if ($2 < y0) y0 = $2; if ($2 > y1) y1 = $2 } END { printf "%.17g %.17g %.17g %.17g", x0, x1, y0, y1 }' "$tmp/pts.xyz")
+# shellcheck disable=SC2086
+python3 "$tmp/nearest.py" "$tmp/ptile.f32" "$tmp/psites.xyz" 50 40 1 1 points $bbox ||
+    fail "scattered tile channel vs brute-force nearest site"
+# an anisotropic grid (a lon/lat grid gets sx:sy = 651:649 from GeographicLib)
+topo="$(dirname "$0")/../../../shared/data/topobathy/topobathy.f32"
+if "$bin" --version | grep -q geographiclib && [ -r "$topo" ]; then
+    "$bin" compress "$topo" --crs lonlat --tiles 200 -o "$tmp/tb.vtz" --quiet >/dev/null ||
+        fail "compress topobathy"
+    expect 0 'lattice scale +sx 651, sy 649' -- info "$tmp/tb.vtz"
+    expect 0 'tb.exr' -- decode "$tmp/tb.vtz" -o "$tmp/tb.exr" --tile-channel --sites "$tmp/tbs.xyz"
+    "$tool" dump "$tmp/tb.exr" tile "$tmp/tbt.f32" >/dev/null || fail "dump topobathy tile"
+    exrheader "$tmp/tb.exr" 2>&1 | grep -q 'voroterra.georef (type string): "crs=lonlat' ||
+        fail "topobathy: no georeference attribute"
+    python3 "$tmp/nearest.py" "$tmp/tbt.f32" "$tmp/tbs.xyz" 120 91 651 649 grid \
+        234.01669311523438 49.98418045043945 0.03333333333333333 0.021864573160807293 ||
+        fail "anisotropic tile channel vs brute-force nearest site"
+fi
 # --grid resampling: Z equals -o .f32 --grid; the tile channel has no gaps inside the hull
 "$bin" decode "$tmp/s.vtz" -o "$tmp/g.exr" --grid 100x80 --tile-channel --quiet || fail "--grid exr"
 "$bin" decode "$tmp/s.vtz" -o "$tmp/g.f32" --grid 100x80 --quiet || fail "--grid f32"
