@@ -180,6 +180,46 @@ static void test_record(void)
     CHECK(vt_georef_next(&pos, key, sizeof key, val, sizeof val) == VT_OK && !strcmp(key, "b_2"),
           "next after bad");
     CHECK(vt_georef_next(&pos, key, sizeof key, val, sizeof val) == VT_E_NOT_FOUND, "end");
+
+    /* The record is untrusted input from a stream header: mutated records (bytes
+     * replaced, dropped, lines repeated) must parse to a documented status, never
+     * crash or read out of bounds (ASan builds run this too). */
+    {
+        uint64_t seed = 61;
+        char src[1024], m[1200];
+        size_t sl, k;
+        int i;
+        vt_georef_init(&g);
+        g.crs = VT_GEO_TM, g.proj.kind = VT_GEO_TM, g.proj.lon0 = 12.5, g.proj.k0 = 1;
+        g.input_lonlat = 1, g.lon_ref = 12.25, g.decimals = 4, g.step_m = 0.1;
+        g.sx = 3, g.sy = 2, g.dx_m = 30, g.dy_m = 20, g.ratio_error = 0;
+        vt_georef_format(&g, src, sizeof src, &sl);
+        for (i = 0; i < 5000; i++) {
+            size_t ml = 0;
+            int st, r2 = t_randint(&seed, 4);
+            for (k = 0; k < sl && ml + 40 < sizeof m; k++) {
+                int u = t_randint(&seed, 100);
+                if (u < 2)
+                    continue; /* drop a byte */
+                if (u < 4)
+                    m[ml++] = (char)(1 + t_randint(&seed, 255)); /* replace it */
+                else
+                    m[ml++] = src[k];
+                if (r2 == 0 && src[k] == '\n' && u > 96) { /* repeat a line */
+                    memcpy(m + ml, "zone=7\n", 7);
+                    ml += 7;
+                }
+            }
+            m[ml] = 0;
+            st = vt_georef_parse(m, &b, err, sizeof err);
+            CHECK(st == VT_OK || st == VT_E_CORRUPT || st == VT_E_UNSUPPORTED,
+                  "mutated record: status %d", st);
+            CHECK(st == VT_OK || strlen(err) > 0, "a failure has a message");
+            for (pos = m;
+                 (st = vt_georef_next(&pos, key, sizeof key, val, sizeof val)) != VT_E_NOT_FOUND;)
+                CHECK(st == VT_OK || st == VT_E_CORRUPT, "next: %d", st);
+        }
+    }
 }
 
 #ifdef VT_HAVE_GEO
