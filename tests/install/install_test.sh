@@ -90,10 +90,17 @@ else
 fi
 
 # ---- consumer 1: CMake find_package ----------------------------------------------------
-# shellcheck disable=SC2086 # extra is a list of flags
+# with the formats of this build as required components (and one it cannot have must fail)
+features="$(printf '%s\n' "$ver" | sed -n 's/.*optional formats: \([a-z ]*\)).*/\1/p' |
+    sed 's/^none$//' | tr ' ' ';')"
+if "$cmake" -S "$src/tests/install/consumer" -B "$tmp/cmake-nosuch" -DCMAKE_PREFIX_PATH="$prefix" \
+    -DCMAKE_C_COMPILER="$cc" -DVT_CONSUMER_COMPONENTS=nosuch >"$tmp/nosuch.log" 2>&1; then
+    fail "find_package(voroterra REQUIRED COMPONENTS nosuch) succeeded"
+fi
 if run consumer-configure "$cmake" -S "$src/tests/install/consumer" -B "$tmp/cmake-build" \
     -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_C_COMPILER="$cc" -DCMAKE_BUILD_TYPE="$config" \
-    -DCMAKE_C_FLAGS="$extra" -DCMAKE_EXE_LINKER_FLAGS="$extra" &&
+    -DCMAKE_C_FLAGS="$extra" -DCMAKE_EXE_LINKER_FLAGS="$extra" \
+    -DVT_CONSUMER_COMPONENTS="$features" &&
     run consumer-build "$cmake" --build "$tmp/cmake-build" --config "$config"; then
     exe="$(find "$tmp/cmake-build" -name consumer -type f -perm -u+x | head -1)"
     if out="$(env -u LD_LIBRARY_PATH "$exe" "$tmp" 2>&1)"; then

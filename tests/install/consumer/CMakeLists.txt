@@ -3,7 +3,8 @@
 cmake_minimum_required(VERSION 3.20)
 project(voroterra_consumer LANGUAGES C)
 
-find_package(voroterra 0.1 REQUIRED)
+# VT_CONSUMER_COMPONENTS: optional formats the installation must have (exr, vtk, ...)
+find_package(voroterra 0.1 REQUIRED COMPONENTS ${VT_CONSUMER_COMPONENTS})
 
 add_executable(consumer consumer.c)
 set_target_properties(consumer PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON)
