@@ -19,6 +19,7 @@
  * lift, hence independent of insertion order.
  */
 #include "delaunay3/dt3_internal.h"
+
 #include "delaunay3/spatial_sort3.h"
 
 #include <stdarg.h>
@@ -75,7 +76,6 @@ int vt_delaunay3_create(size_t expected_sites, const struct vt_allocator *alloc,
     memset(dt, 0, sizeof *dt);
     dt->al = al;
     dt->last_tet = VT3__NONE;
-    dt->free_head = VT3__NONE;
     dt->pc = SIZE_MAX;
     if (expected_sites) {
         int r = expected_sites < VT3__MAX_SITES ? reserve_pts(dt, expected_sites) : VT_E_NOMEM;
@@ -105,6 +105,7 @@ void vt_delaunay3_destroy(vt_delaunay3 *dt)
     vt__free(&al, dt->outl);
     vt__free(&al, dt->bnd);
     vt__free(&al, dt->slot);
+    vt__free(&al, dt->freel);
     vt__free(&al, dt->lvert);
     vt__free(&al, dt->lold);
     vt__free(&al, dt->ltab);
@@ -212,22 +213,6 @@ uint32_t vt3__locate_q(const vt_delaunay3 *dt, struct vt3__q p, uint32_t t)
         if (++steps > limit)
             return VT3__NONE;
     }
-}
-
-/* ---- conflict ------------------------------------------------------------------------ */
-
-/* Is p in conflict with tetrahedron T?  The double filter decides almost always; ties
- * and near-ties go to the exact, perturbed predicate. */
-static inline int in_conflict(const struct vt3__pt *P, const struct vt3__tet *T, struct vt3__pt p)
-{
-    const uint32_t *v = T->v;
-    int s;
-    if (v[3] == VT3__INF)
-        return vt3__inf_conflict(P[v[0]], P[v[1]], P[v[2]], p);
-    s = vt3__insphere_filter(&P[v[0]], &P[v[1]], &P[v[2]], &P[v[3]], p);
-    if (s)
-        return s > 0;
-    return vt3__insphere_sos(P[v[0]], P[v[1]], P[v[2]], P[v[3]], p) > 0;
 }
 
 /* ---- insertion --------------------------------------------------------------------- */
@@ -340,23 +325,26 @@ static int link_boundary(vt_delaunay3 *dt, size_t nb, size_t nl)
 
 static uint32_t pop_slot(vt_delaunay3 *dt)
 {
-    uint32_t s;
-    if (dt->free_head != VT3__NONE) {
-        s = dt->free_head;
-        dt->free_head = dt->tet[s].n[0];
-        dt->nfree--;
-        return s;
-    }
+    if (dt->nfree)
+        return dt->freel[--dt->nfree];
     return (uint32_t)dt->ntet++;
 }
 
+/* Capacity must have been reserved (insert_site does before any write). */
 static void push_slot(vt_delaunay3 *dt, uint32_t s)
 {
     dt->tet[s].v[0] = VT3__FREE;
     dt->tet[s].v[1] = dt->tet[s].v[2] = dt->tet[s].v[3] = VT3__FREE;
-    dt->tet[s].n[0] = dt->free_head;
-    dt->free_head = s;
-    dt->nfree++;
+    dt->freel[dt->nfree++] = s;
+}
+
+static inline void prefetch_w(const struct vt3__tet *T)
+{
+#if defined(__GNUC__)
+    __builtin_prefetch(T, 1);
+#else
+    (void)T;
+#endif
 }
 
 static inline void prefetch_tet(const struct vt3__tet *T)
@@ -378,6 +366,28 @@ static void abandon(vt_delaunay3 *dt, size_t ncav, size_t nout)
         dt->tet[dt->outl[i]].v[1] &= ~VT3__MARK;
 }
 
+/* Grow the boundary list by one (cold path). */
+static int grow_bnd(vt_delaunay3 *dt, struct vt3__bface **bnd, size_t *cap)
+{
+    int r = vt__grow(&dt->al, (void **)&dt->bnd, &dt->cap_bnd, dt->cap_bnd + 1, sizeof *dt->bnd);
+    *bnd = dt->bnd, *cap = dt->cap_bnd;
+    return r;
+}
+
+/* Record boundary face f of cavity tetrahedron U: the new tetrahedron is U with v[f]
+ * replaced by the new site. */
+static inline void new_face(struct vt3__bface *B, const struct vt3__tet *U, uint32_t f, uint32_t id)
+{
+    B->v[0] = U->v[0] & ~VT3__MARK;
+    B->v[1] = U->v[1] & ~VT3__MARK;
+    B->v[2] = U->v[2];
+    B->v[3] = U->v[3];
+    B->v[f] = id;
+    B->f = f;
+    B->out = U->n[f];
+    B->link[f] = 0; /* read (harmlessly) by the unrolled write */
+}
+
 /* Insert site `id` (position already in pts) into the 3-D mesh, walking from `start`. */
 static int insert_site(vt_delaunay3 *dt, uint32_t id, uint32_t start, uint32_t *dup)
 {
@@ -386,7 +396,7 @@ static int insert_site(vt_delaunay3 *dt, uint32_t id, uint32_t start, uint32_t *
     struct vt3__tet *tet;
     struct vt3__bface *bnd;
     uint32_t *cav, *outl;
-    size_t ncav = 0, nout = 0, nb = 0, ninf_old = 0, nl = 1, i;
+    size_t ncav = 0, nout = 0, nb = 0, ninf_old = 0, nl = 1, i, cap_cav, cap_outl, cap_bnd;
     uint32_t t;
     int r;
 
@@ -414,90 +424,129 @@ static int insert_site(vt_delaunay3 *dt, uint32_t id, uint32_t start, uint32_t *
 
     /* Cavity: breadth first over the conflict region.  The located tetrahedron holds p
      * (closed, not at a vertex), so p is strictly inside its circumsphere; an infinite
-     * one sees p strictly.  Each boundary face is recorded at once: the new
-     * tetrahedron's vertices and the outside neighbour.  The neighbours of each new
-     * cavity member are prefetched together: they are tested next. */
+     * one sees p strictly.  Conflict: p strictly outside an infinite tetrahedron's hull
+     * triangle or coplanar and inside its perturbed circumcircle; inside a finite one's
+     * perturbed circumsphere.  Each member's untested neighbours are tested together,
+     * finite ones in pairs through the 2-lane filter; each boundary face is recorded at
+     * once (the new tetrahedron's vertices and the outside neighbour); the neighbours of
+     * each new member are prefetched: they are tested next. */
     cav = dt->cav, outl = dt->outl, bnd = dt->bnd;
+    cap_cav = dt->cap_cav, cap_outl = dt->cap_outl, cap_bnd = dt->cap_bnd;
     tet[t].v[0] |= VT3__MARK;
     cav[ncav++] = t;
     for (i = 0; i < ncav; i++) {
-        uint32_t u = cav[i], f;
+        uint32_t u = cav[i], f, cand[4], cf[4], nc = 0, j;
         struct vt3__tet *U = &tet[u];
+        int res[4];
         ninf_old += U->v[3] == VT3__INF;
         for (f = 0; f < 4; f++) {
-            uint32_t nf = U->n[f], w = nf >> 2;
-            struct vt3__tet *W = &tet[w];
-            struct vt3__bface *B;
+            uint32_t w = U->n[f] >> 2;
+            const struct vt3__tet *W = &tet[w];
             if (W->v[0] & VT3__MARK)
                 continue;
             if (!(W->v[1] & VT3__MARK)) {
-                if (in_conflict(P, W, p)) {
-                    if (ncav == dt->cap_cav) {
-                        if ((r = grow_u32(dt, &dt->cav, &dt->cap_cav, ncav + 1)) != VT_OK)
-                            goto fail;
-                        cav = dt->cav;
-                    }
-                    if (ncav >= dt->ntet) {
-                        r = VT_E_CHECK;
-                        goto fail;
-                    }
-                    W->v[0] |= VT3__MARK;
-                    cav[ncav++] = w;
-                    prefetch_tet(&tet[W->n[0] >> 2]);
-                    prefetch_tet(&tet[W->n[1] >> 2]);
-                    prefetch_tet(&tet[W->n[2] >> 2]);
-                    prefetch_tet(&tet[W->n[3] >> 2]);
-                    continue;
-                }
-                if (nout == dt->cap_outl) {
-                    if ((r = grow_u32(dt, &dt->outl, &dt->cap_outl, nout + 1)) != VT_OK)
-                        goto fail;
-                    outl = dt->outl;
-                }
-                W->v[1] |= VT3__MARK;
-                outl[nout++] = w;
+                cand[nc] = w, cf[nc++] = f;
+                continue;
             }
-            if (nb == dt->cap_bnd) {
-                if ((r = vt__grow(&dt->al, (void **)&dt->bnd, &dt->cap_bnd, nb + 1,
-                                  sizeof *dt->bnd)) != VT_OK)
-                    goto fail;
-                bnd = dt->bnd;
+            if (nb == cap_bnd && (r = grow_bnd(dt, &bnd, &cap_bnd)) != VT_OK)
+                goto fail;
+            new_face(&bnd[nb++], U, f, id);
+        }
+        for (j = 0; j < nc;) {
+            const uint32_t *va = tet[cand[j]].v;
+            if (va[3] == VT3__INF) {
+                res[j++] = vt3__inf_conflict(P[va[0]], P[va[1]], P[va[2]], p);
+            } else if (j + 1 < nc && tet[cand[j + 1]].v[3] != VT3__INF) {
+                const uint32_t *vb = tet[cand[j + 1]].v;
+                const struct vt3__pt *ta[4] = { &P[va[0]], &P[va[1]], &P[va[2]], &P[va[3]] };
+                const struct vt3__pt *tb[4] = { &P[vb[0]], &P[vb[1]], &P[vb[2]], &P[vb[3]] };
+                int s2[2];
+                vt3__insphere_filter2(ta, tb, p, s2);
+                if (!s2[0])
+                    s2[0] = vt3__insphere_sos(P[va[0]], P[va[1]], P[va[2]], P[va[3]], p);
+                if (!s2[1])
+                    s2[1] = vt3__insphere_sos(P[vb[0]], P[vb[1]], P[vb[2]], P[vb[3]], p);
+                res[j] = s2[0] > 0, res[j + 1] = s2[1] > 0;
+                j += 2;
+            } else {
+                int s1 = vt3__insphere_filter(&P[va[0]], &P[va[1]], &P[va[2]], &P[va[3]], p);
+                if (!s1)
+                    s1 = vt3__insphere_sos(P[va[0]], P[va[1]], P[va[2]], P[va[3]], p);
+                res[j++] = s1 > 0;
             }
-            B = &bnd[nb];
-            B->v[0] = U->v[0] & ~VT3__MARK;
-            B->v[1] = U->v[1] & ~VT3__MARK;
-            B->v[2] = U->v[2];
-            B->v[3] = U->v[3];
-            B->v[f] = id;
-            B->f = f;
-            B->out = nf;
-            B->link[f] = 0; /* read (harmlessly) by the unrolled write below */
-            {
-                const uint8_t *c = CYCLE[f];
-                uint32_t l0 = local_id(dt, B->v[c[0]], &nl), l1 = local_id(dt, B->v[c[1]], &nl),
-                         l2 = local_id(dt, B->v[c[2]], &nl);
-                if (l0 == VT3__NONE || l1 == VT3__NONE || l2 == VT3__NONE) {
-                    r = VT_E_NOMEM;
+        }
+        for (j = 0; j < nc; j++) {
+            uint32_t w = cand[j];
+            struct vt3__tet *W = &tet[w];
+            if (res[j]) {
+                if (ncav == cap_cav) {
+                    if ((r = grow_u32(dt, &dt->cav, &dt->cap_cav, ncav + 1)) != VT_OK)
+                        goto fail;
+                    cav = dt->cav, cap_cav = dt->cap_cav;
+                }
+                if (ncav >= dt->ntet) {
+                    r = VT_E_CHECK;
                     goto fail;
                 }
-                B->lid[0] = l0, B->lid[1] = l1, B->lid[2] = l2;
+                W->v[0] |= VT3__MARK;
+                cav[ncav++] = w;
+                prefetch_tet(&tet[W->n[0] >> 2]);
+                prefetch_tet(&tet[W->n[1] >> 2]);
+                prefetch_tet(&tet[W->n[2] >> 2]);
+                prefetch_tet(&tet[W->n[3] >> 2]);
+                continue;
             }
-            nb++;
+            if (nout == cap_outl) {
+                if ((r = grow_u32(dt, &dt->outl, &dt->cap_outl, nout + 1)) != VT_OK)
+                    goto fail;
+                outl = dt->outl, cap_outl = dt->cap_outl;
+            }
+            W->v[1] |= VT3__MARK;
+            outl[nout++] = w;
+            if (nb == cap_bnd && (r = grow_bnd(dt, &bnd, &cap_bnd)) != VT_OK)
+                goto fail;
+            new_face(&bnd[nb++], U, cf[j], id);
         }
     }
+    /* local ids of the boundary vertices (for link_boundary) */
+    for (i = 0; i < nb; i++) {
+        struct vt3__bface *B = &bnd[i];
+        const uint8_t *c = CYCLE[B->f];
+        uint32_t l0 = local_id(dt, B->v[c[0]], &nl), l1 = local_id(dt, B->v[c[1]], &nl),
+                 l2 = local_id(dt, B->v[c[2]], &nl);
+        if (l0 == VT3__NONE || l1 == VT3__NONE || l2 == VT3__NONE) {
+            r = VT_E_NOMEM;
+            goto fail;
+        }
+        B->lid[0] = l0, B->lid[1] = l1, B->lid[2] = l2;
+    }
 
-    /* Everything that can fail happens before the first write. */
+    /* Everything that can fail happens before the first write.  The new tetrahedra's
+     * slots are chosen first (undone by restoring two counters) and prefetched for
+     * writing: the fresh ones are cold, and linking takes long enough to hide that. */
     if ((nb > dt->cap_slot && (r = grow_u32(dt, &dt->slot, &dt->cap_slot, nb)) != VT_OK) ||
-        (nb > ncav && (r = reserve_tets(dt, nb - ncav)) != VT_OK))
+        (nb > ncav && (r = reserve_tets(dt, nb - ncav)) != VT_OK) ||
+        (ncav > nb && dt->nfree + (ncav - nb) > dt->cap_free &&
+         (r = grow_u32(dt, &dt->freel, &dt->cap_free, dt->nfree + (ncav - nb))) != VT_OK))
         goto fail;
     tet = dt->tet;
-    if ((r = link_boundary(dt, nb, nl)) != VT_OK) {
-        if (r == VT_E_CHECK)
-            set_err(dt,
-                    "cavity of %zu tetrahedra with %zu boundary faces is not a ball "
-                    "(broken mesh)",
-                    ncav, nb);
-        goto fail;
+    {
+        size_t ntet0 = dt->ntet, nfree0 = dt->nfree;
+        uint32_t *slot = dt->slot;
+        for (i = 0; i < nb; i++) {
+            slot[i] = i < ncav ? cav[i] : pop_slot(dt);
+            if (i >= ncav)
+                prefetch_w(&tet[slot[i]]);
+        }
+        if ((r = link_boundary(dt, nb, nl)) != VT_OK) {
+            dt->ntet = ntet0, dt->nfree = nfree0;
+            if (r == VT_E_CHECK)
+                set_err(dt,
+                        "cavity of %zu tetrahedra with %zu boundary faces is not a ball "
+                        "(broken mesh)",
+                        ncav, nb);
+            goto fail;
+        }
     }
 
     /* Write: reuse the cavity's slots, then free or fresh ones.  Every boundary vertex
@@ -507,8 +556,6 @@ static int insert_site(vt_delaunay3 *dt, uint32_t id, uint32_t start, uint32_t *
     {
         uint32_t *slot = dt->slot, *vtet = dt->vtet, last = VT3__NONE;
         size_t ninf_new = 0;
-        for (i = 0; i < nb; i++)
-            slot[i] = i < ncav ? cav[i] : pop_slot(dt);
         for (i = nb; i < ncav; i++)
             push_slot(dt, cav[i]);
         for (i = 0; i < nb; i++) {
@@ -724,7 +771,7 @@ static int promote(vt_delaunay3 *dt, uint32_t id)
         for (i = 0; i < dt->npending; i++)
             dt->vtet[dt->pending[i]] = VT3__NONE;
         dt->vtet[d] = VT3__NONE;
-        dt->ntet = 0, dt->nfree = 0, dt->free_head = VT3__NONE;
+        dt->ntet = 0, dt->nfree = 0;
         dt->nfinite = dt->ninf = 0;
         dt->last_tet = VT3__NONE;
         dt->is3d = 0;
@@ -1244,13 +1291,15 @@ static int check_tets(vt_delaunay3 *dt)
 {
     size_t t, nfin = 0, ninf = 0, nfree = 0;
     int r = VT_OK;
-    uint32_t f;
-    for (f = dt->free_head; f != VT3__NONE; f = dt->tet[f].n[0]) {
-        if ((size_t)f >= dt->ntet || dt->tet[f].v[0] != VT3__FREE || ++nfree > dt->nfree)
-            return check_fail(dt, &r, "free list broken at slot %lu", (unsigned long)f);
+    for (t = 0; t < dt->nfree; t++) {
+        uint32_t f = dt->freel[t];
+        if ((size_t)f >= dt->ntet || dt->tet[f].v[0] != VT3__FREE)
+            return check_fail(dt, &r, "free slot %lu is not free", (unsigned long)f);
     }
+    for (t = 0; t < dt->ntet; t++)
+        nfree += dt->tet[t].v[0] == VT3__FREE;
     if (nfree != dt->nfree)
-        return check_fail(dt, &r, "free list holds %zu slots, expected %zu", nfree, dt->nfree);
+        return check_fail(dt, &r, "%zu free slots, %zu on the free stack", nfree, dt->nfree);
     for (t = 0; t < dt->ntet; t++) {
         const struct vt3__tet *T = &dt->tet[t];
         struct vt3__pt P[4];
@@ -1429,7 +1478,7 @@ size_t vt_delaunay3_memory(const vt_delaunay3 *dt)
         return 0;
     return sizeof *dt + dt->cap_pts * sizeof *dt->pts + dt->cap_vtet * sizeof *dt->vtet +
            dt->cap_tet * sizeof *dt->tet + dt->cap_pending * sizeof *dt->pending +
-           dt->cap_phash * sizeof *dt->phash +
+           dt->cap_free * sizeof *dt->freel + dt->cap_phash * sizeof *dt->phash +
            (dt->cap_cav + dt->cap_outl + dt->cap_slot + 2 * dt->cap_lv + dt->cap_ltab) *
                sizeof(uint32_t) +
            dt->cap_bnd * sizeof *dt->bnd;

@@ -25,7 +25,8 @@
  * which also keeps INF in slot 3.
  *
  * Slots: a cavity's slots are reused by the tetrahedra that replace it; surplus slots go
- * to a free list threaded through n[0] (v[0] = VT3__FREE).  During one insertion the top
+ * to a stack of free slots (v[0] = VT3__FREE) - an array rather than a list threaded
+ * through the slots, so taking one is not a chain of cache misses.  During one insertion the top
  * bit of v[0] marks "in the cavity" and the top bit of v[1] "tested, not in conflict"
  * (cleared before the insertion returns), and vtet[] of the cavity's boundary vertices
  * holds VT3__LFLAG | a local id (rewritten before it returns); that is why site ids stay
@@ -73,8 +74,8 @@ struct vt_delaunay3 {
 
     struct vt3__tet *tet; /* [ntet] slots (live or free) */
     size_t ntet, cap_tet; /* slots in use */
-    uint32_t free_head;   /* VT3__NONE or the first free slot */
-    size_t nfree;         /* free slots */
+    uint32_t *freel;      /* [nfree] free slots, a stack */
+    size_t nfree, cap_free;
     size_t nfinite, ninf; /* live finite / infinite tetrahedra */
     uint32_t last_tet;    /* a live finite tetrahedron: default start of walks */
 

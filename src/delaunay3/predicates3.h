@@ -127,6 +127,60 @@ static inline int vt3__insphere_filter(const struct vt3__pt *a, const struct vt3
     return det > bound ? 1 : -det > bound ? -1 : 0;
 }
 
+/*
+ * The same filter for two tetrahedra at once, t0[4] and t1[4] against one e, one per
+ * lane of a 2-wide vector (GCC / Clang vector extensions: SSE2 on x86-64, NEON on
+ * arm64).  Lane-wise IEEE operations round exactly like the scalar ones, so the bound
+ * is the same.  out[i] is +1, -1 or 0 (undecided) for tetrahedron i.
+ */
+#if defined(__GNUC__)
+typedef double vt3__v2d __attribute__((vector_size(16)));
+typedef long long vt3__v2i __attribute__((vector_size(16)));
+static inline vt3__v2d vt3__v2abs(vt3__v2d x)
+{
+    const vt3__v2i m = { 0x7FFFFFFFFFFFFFFFll, 0x7FFFFFFFFFFFFFFFll };
+    return (vt3__v2d)((vt3__v2i)x & m);
+}
+static inline void vt3__insphere_filter2(const struct vt3__pt *const *t0,
+                                         const struct vt3__pt *const *t1, struct vt3__pt e,
+                                         int out[2])
+{
+    const vt3__v2d ex = { e.x, e.x }, ey = { e.y, e.y }, ez = { e.z, e.z };
+    vt3__v2d ax = { t0[0]->x, t1[0]->x }, ay = { t0[0]->y, t1[0]->y }, az = { t0[0]->z, t1[0]->z };
+    vt3__v2d bx = { t0[1]->x, t1[1]->x }, by = { t0[1]->y, t1[1]->y }, bz = { t0[1]->z, t1[1]->z };
+    vt3__v2d cx = { t0[2]->x, t1[2]->x }, cy = { t0[2]->y, t1[2]->y }, cz = { t0[2]->z, t1[2]->z };
+    vt3__v2d dx = { t0[3]->x, t1[3]->x }, dy = { t0[3]->y, t1[3]->y }, dz = { t0[3]->z, t1[3]->z };
+    vt3__v2d mab, mac, mad, mbc, mbd, mcd, la, lb, lc, ld, dbcd, dacd, dabd, dabc, det, perm;
+    ax -= ex, ay -= ey, az -= ez, bx -= ex, by -= ey, bz -= ez;
+    cx -= ex, cy -= ey, cz -= ez, dx -= ex, dy -= ey, dz -= ez;
+    mab = ax * by - bx * ay, mac = ax * cy - cx * ay, mad = ax * dy - dx * ay;
+    mbc = bx * cy - cx * by, mbd = bx * dy - dx * by, mcd = cx * dy - dx * cy;
+    la = ax * ax + ay * ay + az * az, lb = bx * bx + by * by + bz * bz;
+    lc = cx * cx + cy * cy + cz * cz, ld = dx * dx + dy * dy + dz * dz;
+    dbcd = bz * mcd - cz * mbd + dz * mbc;
+    dacd = az * mcd - cz * mad + dz * mac;
+    dabd = az * mbd - bz * mad + dz * mab;
+    dabc = az * mbc - bz * mac + cz * mab;
+    det = (la * dbcd - lb * dacd) + (lc * dabd - ld * dabc);
+    az = vt3__v2abs(az), bz = vt3__v2abs(bz), cz = vt3__v2abs(cz), dz = vt3__v2abs(dz);
+    mab = vt3__v2abs(mab), mac = vt3__v2abs(mac), mad = vt3__v2abs(mad);
+    mbc = vt3__v2abs(mbc), mbd = vt3__v2abs(mbd), mcd = vt3__v2abs(mcd);
+    perm = (la * (bz * mcd + cz * mbd + dz * mbc) + lb * (az * mcd + cz * mad + dz * mac)) +
+           (lc * (az * mbd + bz * mad + dz * mab) + ld * (az * mbc + bz * mac + cz * mab));
+    perm *= 8.0 * VT3__EPS;
+    out[0] = det[0] > perm[0] ? 1 : -det[0] > perm[0] ? -1 : 0;
+    out[1] = det[1] > perm[1] ? 1 : -det[1] > perm[1] ? -1 : 0;
+}
+#else
+static inline void vt3__insphere_filter2(const struct vt3__pt *const *t0,
+                                         const struct vt3__pt *const *t1, struct vt3__pt e,
+                                         int out[2])
+{
+    out[0] = vt3__insphere_filter(t0[0], t0[1], t0[2], t0[3], e);
+    out[1] = vt3__insphere_filter(t1[0], t1[1], t1[2], t1[3], e);
+}
+#endif
+
 /* Exact sign of insphere(a,b,c,d,e), no perturbation; a,b,c,d need not be oriented
  * (the sign then follows orient3d(a,b,c,d)). */
 int vt3__insphere(struct vt3__pt a, struct vt3__pt b, struct vt3__pt c, struct vt3__pt d,
