@@ -50,31 +50,29 @@ int vt_io_encode_png(uint32_t w, uint32_t h, unsigned channels, const uint8_t *p
         return png_fail(err, errcap, VT_E_INVALID, "png: invalid image (%ux%u, %u channels)", w, h,
                         channels);
 #ifdef VT_HAVE_PNG
-    /* The simplified API: size first (memory = NULL), then the real write.  It keeps
-     * libpng's setjmp error handling inside libpng and reports through im.message. */
+    /* The simplified API, in one pass into a buffer of its worst-case size (the
+     * uncompressed image plus framing), trimmed afterwards.  It keeps libpng's setjmp
+     * error handling inside libpng and reports through im.message. */
+    if ((uint64_t)w * h * channels > (uint64_t)(SIZE_MAX / 2 - 65536))
+        return png_fail(err, errcap, VT_E_NOMEM, "png: out of memory (%ux%u)", w, h);
     memset(&im, 0, sizeof im);
     im.version = PNG_IMAGE_VERSION;
     im.width = w, im.height = h;
     im.format = channels == 4 ? PNG_FORMAT_RGBA : PNG_FORMAT_RGB;
-    if (!png_image_write_to_memory(&im, NULL, &size, 0, pixels, (png_int_32)stride, NULL)) {
-        int code = png_fail(err, errcap, VT_E_NOMEM, "png: cannot encode: %s", im.message);
-        png_image_free(&im);
-        return code;
-    }
-    buf = malloc(size ? size : 1);
-    if (!buf) {
-        png_image_free(&im);
+    size = PNG_IMAGE_PNG_SIZE_MAX(im);
+    buf = malloc(size);
+    if (!buf)
         return png_fail(err, errcap, VT_E_NOMEM, "png: out of memory");
-    }
-    memset(&im, 0, sizeof im);
-    im.version = PNG_IMAGE_VERSION;
-    im.width = w, im.height = h;
-    im.format = channels == 4 ? PNG_FORMAT_RGBA : PNG_FORMAT_RGB;
     if (!png_image_write_to_memory(&im, buf, &size, 0, pixels, (png_int_32)stride, NULL)) {
         int code = png_fail(err, errcap, VT_E_NOMEM, "png: cannot encode: %s", im.message);
         png_image_free(&im);
         free(buf);
         return code;
+    }
+    {
+        uint8_t *trim = realloc(buf, size ? size : 1);
+        if (trim)
+            buf = trim;
     }
     png_image_free(&im);
     *out = buf, *len = (size_t)size;
