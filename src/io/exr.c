@@ -24,6 +24,20 @@
 
 #define EXR_MAX_SAMPLES ((uint64_t)1 << 31)
 
+/* Decompression bombs: a few hundred bytes of header can declare a chunk (or a raster)
+ * of gigabytes, which OpenEXR (or we) would allocate before finding the data missing.
+ * No lossless EXR codec inflates height data anywhere near 4096:1 (deflate's ceiling is
+ * about 1032:1, RLE's 64:1), so a chunk or a raster beyond that ratio - past a free
+ * allowance of 64 MiB that keeps every ordinary file clear of the rule - is refused as
+ * implausible before anything is allocated. */
+#define EXR_MAX_RATIO 4096u
+#define EXR_FREE_BYTES ((uint64_t)64 << 20)
+
+static int implausible(uint64_t packed, uint64_t unpacked)
+{
+    return unpacked > EXR_FREE_BYTES && unpacked / EXR_MAX_RATIO > packed;
+}
+
 /* Per-context state: the input bytes or the output buffer, and the first message. */
 struct exr_io {
     const uint8_t *src;
@@ -410,13 +424,28 @@ int vt__io_read_exr_mem(const char *name, const uint8_t *data, size_t len, const
                              exr_problem(&io, rv));
             goto out;
         }
-        for (y = dw.min.y; y <= dw.max.y; y += lpc)
+        for (y = dw.min.y; y <= dw.max.y; y += lpc) {
             if ((rv = exr_read_scanline_chunk_info(ctx, 0, (int)y, &ci)) != EXR_ERR_SUCCESS) {
                 st = vt__io_fail(err, errcap, VT_E_CORRUPT,
                                  "%s: damaged or truncated OpenEXR file at scanline %lld: %s", name,
                                  (long long)y, exr_problem(&io, rv));
                 goto out;
             }
+            if (implausible(ci.packed_size, ci.unpacked_size)) {
+                st = vt__io_fail(err, errcap, VT_E_CORRUPT,
+                                 "%s: implausible OpenEXR chunk at scanline %lld: %llu bytes "
+                                 "claim to unpack to %llu",
+                                 name, (long long)y, (unsigned long long)ci.packed_size,
+                                 (unsigned long long)ci.unpacked_size);
+                goto out;
+            }
+        }
+        if (implausible(len, (uint64_t)n * sizeof(float))) {
+            st = vt__io_fail(err, errcap, VT_E_CORRUPT,
+                             "%s: implausible OpenEXR file: %ux%u samples in %zu bytes", name, g->w,
+                             g->h, len);
+            goto out;
+        }
         if (!(g->z = malloc(n * sizeof *g->z + 1))) {
             st = vt__io_fail(err, errcap, VT_E_NOMEM, "%s: out of memory for %ux%u samples", name,
                              g->w, g->h);
@@ -459,7 +488,21 @@ int vt__io_read_exr_mem(const char *name, const uint8_t *data, size_t len, const
                                      name, (unsigned long long)tx, (unsigned long long)ty,
                                      exr_problem(&io, rv));
                     goto out;
+                } else if (implausible(ci.packed_size, ci.unpacked_size)) {
+                    st = vt__io_fail(err, errcap, VT_E_CORRUPT,
+                                     "%s: implausible OpenEXR tile (%llu, %llu): %llu bytes claim "
+                                     "to unpack to %llu",
+                                     name, (unsigned long long)tx, (unsigned long long)ty,
+                                     (unsigned long long)ci.packed_size,
+                                     (unsigned long long)ci.unpacked_size);
+                    goto out;
                 }
+        if (implausible(len, (uint64_t)n * sizeof(float))) {
+            st = vt__io_fail(err, errcap, VT_E_CORRUPT,
+                             "%s: implausible OpenEXR file: %ux%u samples in %zu bytes", name, g->w,
+                             g->h, len);
+            goto out;
+        }
         if (!(g->z = malloc(n * sizeof *g->z + 1))) {
             st = vt__io_fail(err, errcap, VT_E_NOMEM, "%s: out of memory for %ux%u samples", name,
                              g->w, g->h);

@@ -17,3 +17,4 @@ endfunction()
 
 vt_fuzz_target(fuzz_mesh_build)
 vt_fuzz_target(fuzz_decoder)
+vt_fuzz_target(fuzz_raster) # .exr and .asc readers (voroterra/io.h)

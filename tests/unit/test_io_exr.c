@@ -556,6 +556,54 @@ static void test_damage(void)
     CHECK(r == VT_E_CORRUPT, "text: %d %s", r, err);
 }
 
+/* Patch the value of attribute name (type typ) in b[len] with val[n]. */
+static int patch_attr(uint8_t *b, size_t len, const char *name, const char *typ, const void *val,
+                      size_t n)
+{
+    size_t kl = strlen(name) + 1 + strlen(typ) + 1, i;
+    for (i = 0; i + kl + 4 + n <= len; i++)
+        if (!memcmp(b + i, name, strlen(name) + 1) &&
+            !memcmp(b + i + strlen(name) + 1, typ, strlen(typ) + 1)) {
+            memcpy(b + i + kl + 4, val, n);
+            return 0;
+        }
+    return -1;
+}
+
+/* Decompression bombs: a few hundred bytes declaring a 2 GiB tile or a 256 MiB chunk are
+ * refused before OpenEXR or the reader allocates anything (issue found by fuzz_raster:
+ * a 7.5 GB malloc inside exr_decoding_run). */
+static void test_bombs(void)
+{
+    struct tch y = { "Y", EXR_PIXEL_HALF }, z = { "Z", EXR_PIXEL_FLOAT };
+    const char *p = tpath("bomb.exr");
+    int32_t win[4] = { 0, 0, 32767, 32767 }, line[4] = { 0, 0, 4194303, 15 };
+    uint32_t tile[2] = { 32768, 32768 };
+    struct vt_grid g;
+    uint8_t *b;
+    size_t len;
+    char err[512];
+    int r;
+    write_file(p, EXR_STORAGE_TILED, EXR_COMPRESSION_ZIP, box(0, 0, 8, 6), 4, 4, EXR_TILE_ONE_LEVEL,
+               1, &y, v_half);
+    b = read_bytes(p, &len);
+    CHECK(b && !patch_attr(b, len, "dataWindow", "box2i", win, sizeof win) &&
+              !patch_attr(b, len, "tiles", "tiledesc", tile, sizeof tile),
+          "patch the tiled file");
+    r = vt__io_read_exr_mem("bomb.exr", b, len, NULL, &g, err, sizeof err);
+    CHECK(r == VT_E_CORRUPT && strstr(err, "implausible OpenEXR tile (0, 0)"), "tile bomb: %d %s",
+          r, err);
+    free(b);
+    write_file(p, EXR_STORAGE_SCANLINE, EXR_COMPRESSION_ZIP, box(0, 0, 8, 15), 0, 0, 0, 1, &z,
+               v_smooth);
+    b = read_bytes(p, &len);
+    CHECK(b && !patch_attr(b, len, "dataWindow", "box2i", line, sizeof line), "patch scanline");
+    r = vt__io_read_exr_mem("bomb.exr", b, len, NULL, &g, err, sizeof err);
+    CHECK(r == VT_E_CORRUPT && strstr(err, "implausible OpenEXR chunk at scanline 0"),
+          "chunk bomb: %d %s", r, err);
+    free(b);
+}
+
 /* ---- our writer, read back with OpenEXR ------------------------------------------- */
 
 static void test_writer(void)
@@ -739,6 +787,7 @@ int main(void)
     test_channels();
     test_window_and_nodata();
     test_damage();
+    test_bombs();
     test_writer();
     {
         char cmd[128];
