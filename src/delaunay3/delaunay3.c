@@ -264,14 +264,15 @@ static inline uint32_t local_id(vt_delaunay3 *dt, uint32_t x, size_t *nl)
 /* One directed boundary edge a -> b on face k of new tetrahedron i: the second face of
  * an edge finds the first in the reverse entry and clears it.  0 on a directed edge
  * seen twice (not a sphere). */
-static inline int link_edge(struct vt3__bface *bnd, uint32_t *tab, size_t L, uint32_t a, uint32_t b,
-                            uint32_t i, uint32_t k, size_t *matched)
+static inline int link_edge(struct vt3__bface *bnd, const uint32_t *slot, uint32_t *tab, size_t L,
+                            uint32_t a, uint32_t b, uint32_t i, uint32_t k, size_t *matched)
 {
     uint32_t *rev = &tab[(size_t)b * L + a], e = *rev;
     if (e) {
         uint32_t o = e - 1;
-        bnd[i].link[k] = o;
-        bnd[o >> 2].link[o & 3] = 4 * i + k;
+        /* the final encodings: the slots are already chosen */
+        bnd[i].link[k] = 4 * slot[o >> 2] + (o & 3);
+        bnd[o >> 2].link[o & 3] = 4 * slot[i] + k;
         *rev = 0;
         (*matched)++;
         return 1;
@@ -292,6 +293,7 @@ static inline int link_edge(struct vt3__bface *bnd, uint32_t *tab, size_t L, uin
 static int link_boundary(vt_delaunay3 *dt, size_t nb, size_t nl)
 {
     struct vt3__bface *bnd = dt->bnd;
+    const uint32_t *slot = dt->slot;
     uint32_t *tab;
     size_t i, L = nl, matched = 0;
     if (L * L > dt->cap_ltab) {
@@ -311,9 +313,9 @@ static int link_boundary(vt_delaunay3 *dt, size_t nb, size_t nl)
         const struct vt3__bface *B = &bnd[i];
         const uint8_t *c = CYCLE[B->f];
         uint32_t la = B->lid[0], lb = B->lid[1], lc = B->lid[2], ii = (uint32_t)i;
-        if (!link_edge(bnd, tab, L, la, lb, ii, c[2], &matched) ||
-            !link_edge(bnd, tab, L, lb, lc, ii, c[0], &matched) ||
-            !link_edge(bnd, tab, L, lc, la, ii, c[1], &matched))
+        if (!link_edge(bnd, slot, tab, L, la, lb, ii, c[2], &matched) ||
+            !link_edge(bnd, slot, tab, L, lb, lc, ii, c[0], &matched) ||
+            !link_edge(bnd, slot, tab, L, lc, la, ii, c[1], &matched))
             break;
     }
     if (i < nb || 2 * matched != 3 * nb) {
@@ -551,32 +553,33 @@ static int insert_site(vt_delaunay3 *dt, uint32_t id, uint32_t start, uint32_t *
 
     /* Write: reuse the cavity's slots, then free or fresh ones.  Every boundary vertex
      * lies on a finite new tetrahedron (its faces around it on the cavity boundary form
-     * a cycle, which cannot run through INF all the way), so updating the incident
-     * tetrahedra from the finite ones covers them all, p included. */
+     * a cycle, which cannot run through INF all the way), so the incident tetrahedra
+     * are refreshed from the finite ones, gathered by local id (lold is free again),
+     * then written once per vertex. */
     {
-        uint32_t *slot = dt->slot, *vtet = dt->vtet, last = VT3__NONE;
+        uint32_t *slot = dt->slot, *vtet = dt->vtet, *lslot = dt->lold, last = VT3__NONE;
         size_t ninf_new = 0;
         for (i = nb; i < ncav; i++)
             push_slot(dt, cav[i]);
         for (i = 0; i < nb; i++) {
             const struct vt3__bface *B = &bnd[i];
-            uint32_t s = slot[i], f = B->f, k;
+            uint32_t s = slot[i], f = B->f;
             struct vt3__tet *S = &tet[s];
             S->v[0] = B->v[0], S->v[1] = B->v[1], S->v[2] = B->v[2], S->v[3] = B->v[3];
-            for (k = 0; k < 4; k++) {
-                uint32_t l = B->link[k];
-                S->n[k] = 4 * slot[l >> 2] + (l & 3);
-            }
+            S->n[0] = B->link[0], S->n[1] = B->link[1], S->n[2] = B->link[2];
+            S->n[3] = B->link[3];
             S->n[f] = B->out;
             tet[B->out >> 2].n[B->out & 3] = 4 * s + f;
             if (B->v[3] == VT3__INF) {
                 ninf_new++;
             } else {
-                vtet[B->v[0]] = s, vtet[B->v[1]] = s;
-                vtet[B->v[2]] = s, vtet[B->v[3]] = s;
+                lslot[B->lid[0]] = s, lslot[B->lid[1]] = s, lslot[B->lid[2]] = s;
                 last = s;
             }
         }
+        vtet[id] = last;
+        for (i = 1; i < nl; i++)
+            vtet[dt->lvert[i]] = lslot[i];
         dt->ninf += ninf_new - ninf_old;
         dt->nfinite += (nb - ninf_new) - (ncav - ninf_old);
         dt->last_tet = last;

@@ -7,10 +7,9 @@
  * Cases (inputs are pure functions of (case, n, seed)):
  *   uniform    n points uniform in the cube: the peer kit's `gen_points uniform3 N SEED`
  *              stream (SplitMix64 with state SEED, u = (next >> 11) 2^-53, x then y then
- *              z), on the 2^20 lattice: X = floor(u 2^20).  CGAL gets the same points
- *              as 1000 u (`gen_points uniform3 N SEED -o FILE`, or --dump FILE here,
- *              byte-identical), so the two runs triangulate the same set up to that
- *              scaling (and the 2^-20 quantisation of the lattice);
+ *              z), on the 2^20 lattice: X = floor(u 2^20).  --dump FILE writes these
+ *              points as X 1000 / 2^20 for cgal_dt3, which then triangulates exactly
+ *              the same set up to a uniform scaling (same cell count);
  *   lattice    the cube lattice of round(n^(1/3))^3 points: every cube cospherical;
  *   clustered  n points in 64 Gaussian clusters.
  * Timed: vt_delaunay3_insert_batch (BRIO + Hilbert order, then insertion).  Every
@@ -123,15 +122,18 @@ static int child(const char *name, size_t n, uint64_t seed)
     return 0;
 }
 
-/* --dump: the uniform case's points as the peer kit writes them (raw little-endian
- * float64 x, y, z, 1000 u), for cgal_dt3. */
+/* --dump: the uniform case's lattice points scaled back into [0, 1000)^3, X 1000 / 2^20
+ * (exact in double), as the peer kit reads them (raw little-endian float64 x, y, z), so
+ * that cgal_dt3 triangulates exactly the same set up to a uniform scaling - which the
+ * Delaunay tetrahedralisation does not see: the cell counts must agree.  (gen_points
+ * uniform3 N SEED writes the same stream unquantised, 1000 u.) */
 static int dump(const char *path, size_t n, uint64_t seed)
 {
     FILE *f = fopen(path, "wb");
     size_t i;
     int ok = f != NULL;
     for (i = 0; ok && i < 3 * n; i++) {
-        double v = 1000.0 * ((double)(splitmix(&seed) >> 11) * (1.0 / 9007199254740992.0));
+        double v = (double)(splitmix(&seed) >> 44) * (1000.0 / 1048576.0);
         ok = fwrite(&v, sizeof v, 1, f) == 1;
     }
     ok = f && fclose(f) == 0 && ok;
