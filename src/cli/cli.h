@@ -189,8 +189,8 @@ int vt_cli_geo_points(const char *cmd, const char *input, const struct vt_cli_cr
 /* compress, a grid with --crs lonlat: ground spacing at its centre, prm->grid_sx/sy, the
  * record, a note unless quiet.  @return 0 or the exit code. */
 int vt_cli_geo_grid(const char *cmd, const char *input, const struct vt_cli_crs *crs,
-                    const struct vt_grid *gr, struct vt_hierarchy_params *prm,
-                    struct vt_cli_geo *g, int quiet);
+                    const struct vt_grid *gr, struct vt_hierarchy_params *prm, struct vt_cli_geo *g,
+                    int quiet);
 
 /* compress: the plane origin and the record into the stream geometry (g is retained:
  * geo->georef points into it). */
