@@ -55,3 +55,5 @@ else()
 endif()
 add_test(NAME exr COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/exr_test.sh
   $<TARGET_FILE:voroterra_cli> $<TARGET_FILE:vt_datagen_cli> ${VT_EXR_TOOL})
+# The comparison behind results_check (exact figures, timings within a factor)
+add_test(NAME results_compare COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench/results_compare_test.sh)
