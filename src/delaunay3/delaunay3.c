@@ -141,6 +141,13 @@ static uint32_t walk_i(const vt_delaunay3 *dt, uint32_t t, struct vt3__pt p)
         const struct vt3__tet *T = &dt->tet[t];
         struct vt3__pt q[4];
         uint32_t next = VT3__NONE, k, j0;
+#if defined(__GNUC__)
+        /* the next tetrahedron is one of these: fetch them while the tests run */
+        __builtin_prefetch(&dt->tet[T->n[0] >> 2]);
+        __builtin_prefetch(&dt->tet[T->n[1] >> 2]);
+        __builtin_prefetch(&dt->tet[T->n[2] >> 2]);
+        __builtin_prefetch(&dt->tet[T->n[3] >> 2]);
+#endif
         q[0] = site_pt(dt, T->v[0]), q[1] = site_pt(dt, T->v[1]);
         q[2] = site_pt(dt, T->v[2]), q[3] = site_pt(dt, T->v[3]);
         rnd = rnd * 1664525u + 1013904223u;
