@@ -101,6 +101,10 @@ static int quantise3(const struct vt_points *p, struct lattice3 *lat, int32_t *x
         double s = pow(10.0, k);
         if (ext / s > (double)VT_COORD3_MAX)
             break;
+        /* wider than the extent, every point would sit within the tolerance of one
+         * lattice point and be merged: only a flat set lies on such a step */
+        if (s > ext && ext > 0)
+            continue;
         if (on_step3(p, lo, s)) {
             step = s;
             break;
@@ -409,8 +413,8 @@ static int parse(int argc, char **argv, struct topts *o, int *done)
         } else if (!strcmp(s, "--quiet") || !strcmp(s, "-q")) {
             o->quiet = 1;
         } else if (s[0] == '-' && s[1] != 0) {
-            return vt_cli_fail(VT_EXIT_USAGE, cmd, "unknown option '%s' (see voroterra tetra --help)",
-                               s);
+            return vt_cli_fail(VT_EXIT_USAGE, cmd,
+                               "unknown option '%s' (see voroterra tetra --help)", s);
         } else if (o->input) {
             return vt_cli_fail(VT_EXIT_USAGE, cmd, "more than one input file ('%s', '%s')",
                                o->input, s);

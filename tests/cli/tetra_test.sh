@@ -142,7 +142,9 @@ if "$bin" --version | grep -q 'vtk'; then
     grep -aq 'NumberOfCells="12"' "$tmp/v.vtu" && grep -aq '<VTKFile type="PolyData"' "$tmp/v.vtp" ||
         { echo "FAIL: --format vtk files"; fails=$((fails + 1)); }
 else
-    expect 2 'this build has no VTK' -- tetra "$tmp/cube.xyz" --tets "$tmp/v.vtu" --format vtk
+    # (an input without duplicates: the merge note would be a second stderr line)
+    printf '0 0 0\n1 0 0\n0 1 0\n0 0 1\n' >"$tmp/simplex.xyz"
+    expect 2 'this build has no VTK' -- tetra "$tmp/simplex.xyz" --tets "$tmp/v.vtu" --format vtk
 fi
 
 # random decimal points: the lattice keeps them exact (step 0.001), volumes add up
