@@ -491,16 +491,19 @@ static int insert_site(vt_delaunay3 *dt, uint32_t id, uint32_t start, uint32_t *
                 const struct vt3__pt *tb[4] = { &P[vb[0]], &P[vb[1]], &P[vb[2]], &P[vb[3]] };
                 int s2[2];
                 vt3__insphere_filter2(ta, tb, p, s2);
-                if (!s2[0])
-                    s2[0] = vt3__insphere_sos(P[va[0]], P[va[1]], P[va[2]], P[va[3]], p);
-                if (!s2[1])
-                    s2[1] = vt3__insphere_sos(P[vb[0]], P[vb[1]], P[vb[2]], P[vb[3]], p);
+                if (s2[0] == 0 || s2[0] == 2)
+                    s2[0] = (s2[0] ? vt3__insphere_sos_zero
+                                   : vt3__insphere_sos)(P[va[0]], P[va[1]], P[va[2]], P[va[3]], p);
+                if (s2[1] == 0 || s2[1] == 2)
+                    s2[1] = (s2[1] ? vt3__insphere_sos_zero
+                                   : vt3__insphere_sos)(P[vb[0]], P[vb[1]], P[vb[2]], P[vb[3]], p);
                 res[j] = s2[0] > 0, res[j + 1] = s2[1] > 0;
                 j += 2;
             } else {
                 int s1 = vt3__insphere_filter(&P[va[0]], &P[va[1]], &P[va[2]], &P[va[3]], p);
-                if (!s1)
-                    s1 = vt3__insphere_sos(P[va[0]], P[va[1]], P[va[2]], P[va[3]], p);
+                if (s1 == 0 || s1 == 2)
+                    s1 = (s1 ? vt3__insphere_sos_zero : vt3__insphere_sos)(P[va[0]], P[va[1]],
+                                                                           P[va[2]], P[va[3]], p);
                 res[j++] = s1 > 0;
             }
         }

@@ -60,7 +60,7 @@ int vt3__insphere(struct vt3__pt a, struct vt3__pt b, struct vt3__pt c, struct v
                   struct vt3__pt e)
 {
     int s = vt3__insphere_filter(&a, &b, &c, &d, e);
-    return s ? s : vt3__insphere_exact(a, b, c, d, e);
+    return s == 2 ? 0 : s ? s : vt3__insphere_exact(a, b, c, d, e);
 }
 
 /* Sort the indices 0..n-1 of pts by decreasing rank (insertion sort, n <= 5). */
@@ -84,26 +84,41 @@ static void rank_desc(const struct vt3__pt *pts, int n, int *idx)
  * and the largest perturbation with a non-zero coefficient decides.  e's own
  * coefficient is -orient3d(a,b,c,d) < 0, so the scan always ends.
  */
-int vt3__insphere_sos(struct vt3__pt a, struct vt3__pt b, struct vt3__pt c, struct vt3__pt d,
-                      struct vt3__pt e)
+int vt3__insphere_sos_zero(struct vt3__pt a, struct vt3__pt b, struct vt3__pt c, struct vt3__pt d,
+                           struct vt3__pt e)
 {
-    struct vt3__pt p[5];
-    int s = vt3__insphere(a, b, c, d, e), idx[5], k;
-    if (s != 0)
-        return s;
-    p[0] = a, p[1] = b, p[2] = c, p[3] = d, p[4] = e;
-    rank_desc(p, 5, idx);
+    int64_t key[5];
+    int k;
+    /* the rank as one integer: (x, y, z) < 2^20 each, so lexicographic order is the
+     * order of x 2^40 + y 2^20 + z; points in decreasing rank, one at a time (the
+     * first coefficient usually decides) */
+    key[0] = (int64_t)a.x << 40 | (int64_t)a.y << 20 | (int64_t)a.z;
+    key[1] = (int64_t)b.x << 40 | (int64_t)b.y << 20 | (int64_t)b.z;
+    key[2] = (int64_t)c.x << 40 | (int64_t)c.y << 20 | (int64_t)c.z;
+    key[3] = (int64_t)d.x << 40 | (int64_t)d.y << 20 | (int64_t)d.z;
+    key[4] = (int64_t)e.x << 40 | (int64_t)e.y << 20 | (int64_t)e.z;
     for (k = 0; k < 5; k++) {
         struct vt3__pt t[4];
-        int o;
-        if (idx[k] == 4)
+        int j, m = 0, o;
+        for (j = 1; j < 5; j++)
+            if (key[j] > key[m])
+                m = j;
+        if (m == 4)
             return -1;
+        key[m] = -1; /* taken: below every key */
         t[0] = a, t[1] = b, t[2] = c, t[3] = d;
-        t[idx[k]] = e;
+        t[m] = e;
         if ((o = vt3__orient3d(t[0], t[1], t[2], t[3])) != 0)
             return o;
     }
     return -1; /* unreachable: e is one of the five */
+}
+
+int vt3__insphere_sos(struct vt3__pt a, struct vt3__pt b, struct vt3__pt c, struct vt3__pt d,
+                      struct vt3__pt e)
+{
+    int s = vt3__insphere(a, b, c, d, e);
+    return s != 0 ? s : vt3__insphere_sos_zero(a, b, c, d, e);
 }
 
 /* ---- coplanar (hull facet) tests ------------------------------------------------- */

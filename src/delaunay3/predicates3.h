@@ -92,11 +92,15 @@ static inline int vt3__pt_eq(struct vt3__pt a, struct vt3__pt b)
 }
 
 /*
- * The double-precision stage of insphere(a,b,c,d,e): +1 or -1 when the error bound
- * decides, 0 when it does not (then call vt3__insphere or vt3__insphere_sos).  Inline:
- * the cavity search runs it about 43 times per inserted site.  With e at the origin the
- * xy-minors and lifts are exact; the 3x3 minors and the final sum add 6 roundings per
- * monomial, so |error| <= gamma_6 perm < 8 eps perm_computed (see above).
+ * The double-precision stage of insphere(a,b,c,d,e): +1 or -1 when decided, 2 when
+ * the value is exactly 0 (cospherical: go straight to the perturbation,
+ * vt3__insphere_sos_zero), 0 when undecided (then vt3__insphere / vt3__insphere_sos).
+ * Inline: the cavity search runs it about 43 times per inserted site.  With e at the
+ * origin the xy-minors and lifts are exact; the 3x3 minors and the final sum add 6
+ * roundings per monomial, so |error| <= gamma_6 perm < 8 eps perm_computed (see above).
+ * Below perm_computed = 2^52 every product and partial sum is an integer below 2^53 (a
+ * monomial with a non-zero lift bounds its 3x3 minor; one with a zero lift is exactly
+ * 0), so the value is exact - the common case on lattices, where it is often 0.
  */
 static inline int vt3__insphere_filter(const struct vt3__pt *a, const struct vt3__pt *b,
                                        const struct vt3__pt *c, const struct vt3__pt *d,
@@ -124,6 +128,8 @@ static inline int vt3__insphere_filter(const struct vt3__pt *a, const struct vt3
          lb * (aaz * amcd + acz * amad + adz * amac)) +
         (lc * (aaz * ambd + abz * amad + adz * amab) + ld * (aaz * ambc + abz * amac + acz * amab));
     double bound = 8.0 * VT3__EPS * perm;
+    if (perm < 0x1p52)
+        return det > 0 ? 1 : det < 0 ? -1 : 2;
     return det > bound ? 1 : -det > bound ? -1 : 0;
 }
 
@@ -167,9 +173,18 @@ static inline void vt3__insphere_filter2(const struct vt3__pt *const *t0,
     mbc = vt3__v2abs(mbc), mbd = vt3__v2abs(mbd), mcd = vt3__v2abs(mcd);
     perm = (la * (bz * mcd + cz * mbd + dz * mbc) + lb * (az * mcd + cz * mad + dz * mac)) +
            (lc * (az * mbd + bz * mad + dz * mab) + ld * (az * mbc + bz * mac + cz * mab));
-    perm *= 8.0 * VT3__EPS;
-    out[0] = det[0] > perm[0] ? 1 : -det[0] > perm[0] ? -1 : 0;
-    out[1] = det[1] > perm[1] ? 1 : -det[1] > perm[1] ? -1 : 0;
+    out[0] = perm[0] < 0x1p52                     ? (det[0] > 0   ? 1
+                                                     : det[0] < 0 ? -1
+                                                                  : 2)
+             : det[0] > 8.0 * VT3__EPS * perm[0]  ? 1
+             : -det[0] > 8.0 * VT3__EPS * perm[0] ? -1
+                                                  : 0;
+    out[1] = perm[1] < 0x1p52                     ? (det[1] > 0   ? 1
+                                                     : det[1] < 0 ? -1
+                                                                  : 2)
+             : det[1] > 8.0 * VT3__EPS * perm[1]  ? 1
+             : -det[1] > 8.0 * VT3__EPS * perm[1] ? -1
+                                                  : 0;
 }
 #else
 static inline void vt3__insphere_filter2(const struct vt3__pt *const *t0,
@@ -194,6 +209,10 @@ int vt3__insphere_exact(struct vt3__pt a, struct vt3__pt b, struct vt3__pt c, st
  * Never returns 0; > 0 means e is in conflict with the tetrahedron. */
 int vt3__insphere_sos(struct vt3__pt a, struct vt3__pt b, struct vt3__pt c, struct vt3__pt d,
                       struct vt3__pt e);
+
+/* The same when insphere(a,b,c,d,e) is known to be exactly 0: the perturbation alone. */
+int vt3__insphere_sos_zero(struct vt3__pt a, struct vt3__pt b, struct vt3__pt c, struct vt3__pt d,
+                           struct vt3__pt e);
 
 /* Exact sign of the in-plane incircle of coplanar a, b, c, p (a, b, c not collinear):
  * > 0 iff p is strictly inside the circle through a, b, c. */
