@@ -87,13 +87,16 @@ int vt3__spatial_sort(const struct vt_allocator *al, const int32_t *xyz, size_t 
             extent = (uint32_t)(hi[k] - lo[k]);
     while ((extent >> shift) >= (1u << HILBERT_BITS))
         shift++;
-    while (max_round < MAX_ROUND && (n >> (max_round + 1)) >= 64)
+    /* Rounds of ratio 1/8: a point joins round ctz(hash) / 3, so round r holds 7/8^(r+1)
+     * of the points and the last one 7/8 - more of them inserted in pure curve order
+     * (local) than with ratio 1/2, which measured a few per cent faster in 3-D. */
+    while (max_round < MAX_ROUND && (n >> (3 * (max_round + 1))) >= 64)
         max_round++;
 
     for (i = 0; i < n; i++) {
         const int32_t *p = xyz + 3 * i;
         uint32_t h = mix3(p[0], p[1], p[2]);
-        int r = h ? __builtin_ctz(h) : max_round;
+        int r = h ? __builtin_ctz(h) / 3 : max_round;
         if (r > max_round)
             r = max_round;
         /* Rounds with the fewest points (largest r) come first. */

@@ -10,8 +10,9 @@
 
 /*
  * BRIO order (Amenta, Choi, Rote 2003, "Incremental constructions con BRIO"): a point
- * joins round ctz(hash(x, y, z)) (capped so that the first round still holds >= 64
- * points), rounds are inserted smallest first, and each round is sorted along a 3-D
+ * joins round ctz(hash(x, y, z)) / 3 - rounds of ratio 1/8, capped so that the first
+ * round still holds >= 64 points - rounds are inserted smallest first, and each round is
+ * sorted along a 3-D
  * Hilbert curve (10 bits per axis over the points' bounding cube).  The rounds keep the
  * expected cavity sizes of a randomised insertion, the curve keeps walks short and
  * memory access local.  Both depend on positions only, so the order is deterministic.
