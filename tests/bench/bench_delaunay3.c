@@ -15,9 +15,10 @@
  * Timed: vt_delaunay3_insert_batch (BRIO + Hilbert order, then insertion).  Every
  * repetition runs in a freshly exec'ed process (vt_bench_measure_args), so its peak RSS
  * is its own: the input array (12 bytes per point) plus the library's structures.  The
- * JSON line per case reports the median and minimum time and the peak RSS; each run also
- * prints a detail line on stderr with bytes per point (peak RSS incl. input), the
- * library's own bytes per point (capacities) and the tetrahedron count.
+ * JSON line per case reports the median and minimum wall time and the peak RSS; each run
+ * also prints a detail line on stderr with its CPU time (user + system: on the shared VM
+ * the wall time follows the load), bytes per point (peak RSS incl. input), the library's
+ * own bytes per point (capacities) and the tetrahedron count.
  */
 #define _GNU_SOURCE
 #include <math.h>
@@ -91,15 +92,22 @@ static int32_t *gen(const char *name, size_t *n, uint64_t seed)
     return NULL;
 }
 
+static double cpu_seconds(const struct rusage *ru)
+{
+    return (double)ru->ru_utime.tv_sec + 1e-6 * (double)ru->ru_utime.tv_usec +
+           (double)ru->ru_stime.tv_sec + 1e-6 * (double)ru->ru_stime.tv_usec;
+}
+
 static int child(const char *name, size_t n, uint64_t seed)
 {
     vt_delaunay3 *dt = NULL;
-    struct rusage ru;
+    struct rusage ru, ru0;
     int32_t *xyz = gen(name, &n, seed);
-    double t0, t1 = 0, mem = 0, tets = 0;
+    double t0, t1 = 0, mem = 0, tets = 0, cpu;
     int r;
     if (!xyz)
         return 2;
+    getrusage(RUSAGE_SELF, &ru0);
     t0 = vt_bench_now();
     r = vt_delaunay3_create(n, NULL, &dt);
     if (r == VT_OK)
@@ -110,11 +118,12 @@ static int child(const char *name, size_t n, uint64_t seed)
         tets = (double)vt_delaunay3_tet_count(dt);
     }
     getrusage(RUSAGE_SELF, &ru);
+    cpu = cpu_seconds(&ru) - cpu_seconds(&ru0);
     fprintf(stderr,
             "{\"bench\":\"delaunay3-run\",\"case\":\"%s\",\"n\":%zu,\"seconds\":%.4f,"
-            "\"peak_rss_bytes_per_point\":%.1f,\"struct_bytes_per_point\":%.1f,"
-            "\"tetrahedra\":%.0f,\"tets_per_point\":%.4f}\n",
-            name, n, t1 - t0, (double)ru.ru_maxrss * 1024.0 / (double)n, mem, tets,
+            "\"cpu_seconds\":%.4f,\"peak_rss_bytes_per_point\":%.1f,"
+            "\"struct_bytes_per_point\":%.1f,\"tetrahedra\":%.0f,\"tets_per_point\":%.4f}\n",
+            name, n, t1 - t0, cpu, (double)ru.ru_maxrss * 1024.0 / (double)n, mem, tets,
             tets / (double)n);
     printf("%.9f %ld %.17g %.17g %d\n", t1 - t0, ru.ru_maxrss, mem, tets, r);
     vt_delaunay3_destroy(dt);
