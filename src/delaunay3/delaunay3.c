@@ -107,8 +107,7 @@ void vt_delaunay3_destroy(vt_delaunay3 *dt)
     vt__free(&al, dt->slot);
     vt__free(&al, dt->freel);
     vt__free(&al, dt->lvert);
-    vt__free(&al, dt->lslot);
-    vt__free(&al, dt->lh);
+    vt__free(&al, dt->lold);
     vt__free(&al, dt->ltab);
     vt__free(&al, dt);
 }
@@ -239,53 +238,34 @@ static int grow_u32(vt_delaunay3 *dt, uint32_t **p, size_t *cap, size_t need)
  */
 static const uint8_t CYCLE[4][3] = { { 1, 3, 2 }, { 0, 2, 3 }, { 0, 3, 1 }, { 0, 1, 2 } };
 
-/* Make the vertex -> local id table ready for a boundary of nb faces (at most nb/2 + 2
- * vertices: load below 1/4) and start a new stamp.  @return VT_OK, VT_E_NOMEM. */
-static int lid_reset(vt_delaunay3 *dt, size_t nb)
+/* Put back the incident tetrahedra overwritten by local ids (failure paths only). */
+static void restore_vtet(vt_delaunay3 *dt, size_t nl)
 {
-    size_t cap = 64;
-    while (cap < 2 * nb + 16)
-        cap *= 2;
-    if (cap > dt->cap_lh) {
-        struct vt3__lid *h = vt__alloc(&dt->al, cap * sizeof *h);
-        if (!h)
-            return VT_E_NOMEM;
-        memset(h, 0, cap * sizeof *h);
-        vt__free(&dt->al, dt->lh);
-        dt->lh = h, dt->cap_lh = cap, dt->lstamp = 0;
-    }
-    if (++dt->lstamp == 0) {
-        memset(dt->lh, 0, dt->cap_lh * sizeof *dt->lh);
-        dt->lstamp = 1;
-    }
-    return VT_OK;
+    size_t l;
+    for (l = 1; l < nl; l++)
+        dt->vtet[dt->lvert[l]] = dt->lold[l];
 }
 
-/* The local id of boundary vertex x, assigned on first sight (0 is INF), from a small
- * table that stays in L1 - not from per-site memory, which would be a cache miss per
- * boundary vertex.  VT3__NONE when out of memory. */
+/* The local id of boundary vertex x, assigned on first sight and kept in vtet[x] (which
+ * the write phase rewrites anyway); 0 is INF.  VT3__NONE when out of memory. */
 static inline uint32_t local_id(vt_delaunay3 *dt, uint32_t x, size_t *nl)
 {
-    size_t mask = dt->cap_lh - 1, h;
+    uint32_t w;
     if (x == VT3__INF)
         return 0;
-    for (h = (size_t)((x * 0x9E3779B1u) >> 8) & mask;; h = (h + 1) & mask) {
-        struct vt3__lid *e = &dt->lh[h];
-        if (e->stamp != dt->lstamp) {
-            if (*nl >= dt->cap_lv) {
-                size_t c1 = dt->cap_lv, c2 = dt->cap_lv;
-                if (vt__grow(&dt->al, (void **)&dt->lvert, &c1, *nl + 1, sizeof *dt->lvert) ||
-                    vt__grow(&dt->al, (void **)&dt->lslot, &c2, *nl + 1, sizeof *dt->lslot))
-                    return VT3__NONE;
-                dt->cap_lv = c1 < c2 ? c1 : c2;
-            }
-            e->stamp = dt->lstamp, e->v = x, e->lid = (uint32_t)*nl;
-            dt->lvert[*nl] = x;
-            return (uint32_t)(*nl)++;
-        }
-        if (e->v == x)
-            return e->lid;
+    w = dt->vtet[x];
+    if (w & VT3__LFLAG)
+        return w & ~VT3__LFLAG;
+    if (*nl >= dt->cap_lv) {
+        size_t c1 = dt->cap_lv, c2 = dt->cap_lv;
+        if (vt__grow(&dt->al, (void **)&dt->lvert, &c1, *nl + 1, sizeof *dt->lvert) ||
+            vt__grow(&dt->al, (void **)&dt->lold, &c2, *nl + 1, sizeof *dt->lold))
+            return VT3__NONE;
+        dt->cap_lv = c1 < c2 ? c1 : c2;
     }
+    dt->lvert[*nl] = x, dt->lold[*nl] = w;
+    dt->vtet[x] = VT3__LFLAG | (uint32_t)*nl;
+    return (uint32_t)(*nl)++;
 }
 
 /* One directed boundary edge a -> b on face k of new tetrahedron i: the second face of
@@ -541,8 +521,6 @@ static int insert_site(vt_delaunay3 *dt, uint32_t id, uint32_t start, uint32_t *
         }
     }
     /* local ids of the boundary vertices (for link_boundary) */
-    if ((r = lid_reset(dt, nb)) != VT_OK)
-        goto fail;
     for (i = 0; i < nb; i++) {
         struct vt3__bface *B = &bnd[i];
         const uint8_t *c = CYCLE[B->f];
@@ -586,10 +564,10 @@ static int insert_site(vt_delaunay3 *dt, uint32_t id, uint32_t start, uint32_t *
     /* Write: reuse the cavity's slots, then free or fresh ones.  Every boundary vertex
      * lies on a finite new tetrahedron (its faces around it on the cavity boundary form
      * a cycle, which cannot run through INF all the way), so the incident tetrahedra
-     * are refreshed from the finite ones, gathered by local id, then written once per
-     * vertex. */
+     * are refreshed from the finite ones, gathered by local id (lold is free again),
+     * then written once per vertex. */
     {
-        uint32_t *slot = dt->slot, *vtet = dt->vtet, *lslot = dt->lslot, last = VT3__NONE;
+        uint32_t *slot = dt->slot, *vtet = dt->vtet, *lslot = dt->lold, last = VT3__NONE;
         size_t ninf_new = 0;
         for (i = nb; i < ncav; i++)
             push_slot(dt, cav[i]);
@@ -621,6 +599,7 @@ static int insert_site(vt_delaunay3 *dt, uint32_t id, uint32_t start, uint32_t *
     return VT_OK;
 
 fail:
+    restore_vtet(dt, nl);
     abandon(dt, ncav, nout);
     return r;
 }
@@ -1515,5 +1494,5 @@ size_t vt_delaunay3_memory(const vt_delaunay3 *dt)
            dt->cap_free * sizeof *dt->freel + dt->cap_phash * sizeof *dt->phash +
            (dt->cap_cav + dt->cap_outl + dt->cap_slot + 2 * dt->cap_lv + dt->cap_ltab) *
                sizeof(uint32_t) +
-           dt->cap_lh * sizeof *dt->lh + dt->cap_bnd * sizeof *dt->bnd;
+           dt->cap_bnd * sizeof *dt->bnd;
 }

@@ -28,8 +28,9 @@
  * to a stack of free slots (v[0] = VT3__FREE) - an array rather than a list threaded
  * through the slots, so taking one is not a chain of cache misses.  During one insertion the top
  * bit of v[0] marks "in the cavity" and the top bit of v[1] "tested, not in conflict"
- * (cleared before the insertion returns); that is why site ids stay below 2^31 - 2.  There
- * are at most 2^30 tetrahedra (n[] holds 4 * slot + face in 32 bits).
+ * (cleared before the insertion returns), and vtet[] of the cavity's boundary vertices
+ * holds VT3__LFLAG | a local id (rewritten before it returns); that is why site ids stay
+ * below 2^31 - 2 and there are at most 2^30 tetrahedra.
  * vtet[s] is a live tetrahedron incident to site s (VT3__NONE while s is pending).
  */
 #ifndef VT_DELAUNAY3_DT3_INTERNAL_H
@@ -47,6 +48,7 @@
 #define VT3__NONE UINT32_MAX
 #define VT3__MAX_SITES 0x7FFFFFF0u
 #define VT3__MAX_TETS ((size_t)1 << 30)
+#define VT3__LFLAG 0x80000000u /* vtet[v] during an insertion: local boundary vertex id */
 
 struct vt3__tet {
     uint32_t v[4];
@@ -62,11 +64,6 @@ struct vt3__bface {
     uint32_t f;
     uint32_t link[4];
     uint32_t lid[3]; /* local ids of the boundary triangle's vertices, in cyclic order */
-};
-
-/* One entry of the vertex -> local id table (valid when stamp is the current one). */
-struct vt3__lid {
-    uint32_t stamp, v, lid;
 };
 
 struct vt_delaunay3 {
@@ -99,11 +96,8 @@ struct vt_delaunay3 {
     size_t cap_bnd;
     uint32_t *slot; /* [nb] the slot of each new tetrahedron */
     size_t cap_slot;
-    uint32_t *lvert, *lslot; /* by local boundary vertex id: the vertex, a new tetrahedron */
+    uint32_t *lvert, *lold; /* local boundary vertex ids: vertex, its vtet before */
     size_t cap_lv;
-    struct vt3__lid *lh; /* vertex -> local id, stamped open addressing */
-    size_t cap_lh;       /* power of two */
-    uint32_t lstamp;
     uint32_t *ltab; /* [cap_ltab] directed boundary edges by local ids, all 0 between
                        insertions */
     size_t cap_ltab;
