@@ -57,3 +57,17 @@ add_test(NAME exr COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/exr_test.sh
   $<TARGET_FILE:voroterra_cli> $<TARGET_FILE:vt_datagen_cli> ${VT_EXR_TOOL})
 # The comparison behind results_check (exact figures, timings within a factor)
 add_test(NAME results_compare COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench/results_compare_test.sh)
+# docs/RESULTS.md against a fresh run of its reduced set (the synthetic caldera, and
+# Crater Lake when ../shared/data exists): errors and sizes exactly, timings within a
+# factor 6.  Optimised builds only: under the sanitizers the encoder is ~10x slower and
+# the check would take minutes; timings are compared in Release builds only.
+if(NOT VT_SANITIZE AND NOT VT_BUILD_FUZZ AND CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo|MinSizeRel)$")
+  set(VT_RESULTS_TIMINGS "")
+  if(NOT CMAKE_BUILD_TYPE STREQUAL "Release")
+    set(VT_RESULTS_TIMINGS --no-timings)
+  endif()
+  add_test(NAME results_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench/results.sh --check
+    ${VT_RESULTS_TIMINGS})
+  set_tests_properties(results_check PROPERTIES TIMEOUT 300
+    ENVIRONMENT "VT_BIN=${CMAKE_BINARY_DIR}/bin")
+endif()

@@ -8,8 +8,8 @@
 #        set (the synthetic caldera, and crater when DATA_DIR has it) and compare it with
 #        docs/RESULTS.md: errors and sizes must agree digit for digit, timings within a
 #        factor VT_CHECK_TIME_FACTOR (default 6; --no-timings skips them); exit 1 if not.
-#        Not recomputed there: the peers' rows, our 1:10 and lossless rows (a minute of
-#        encoding) and the data sets outside the reduced set; they are taken as documented.
+#        Not recomputed there: the peers' rows, our 1:10, 1:30 and lossless rows (a minute
+#        of encoding) and the data sets outside the reduced set: taken as documented.
 #   bash tests/bench/results.sh --update [DATA_DIR]      recompute the reduced set (our
 #        sizes searched again, our lossless rows included) and write it into
 #        docs/RESULTS.md, every other row as documented: the quick fix after a change of
@@ -97,7 +97,7 @@ fi
 RATIOS="10 30 100" # the codec tables: our one-level streams at these sizes, peers matched
 GRIDS="${VT_RESULTS_SETS:-caldera crater westus ntc ashby ozark sthelens}" # (a subset: development runs)
 CHECKED="caldera crater" # the reduced set of --check
-CHECK_RATIOS="30 100"    # ... and its sizes (1:10 takes half a minute of encoding)
+CHECK_RATIOS="100"       # ... and its one-level sizes (1:10 and 1:30 take 20 s of encoding)
 
 # ---- small helpers -------------------------------------------------------------------
 now() { date +%s.%N; }
