@@ -5,6 +5,13 @@ add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TAR
 # voroterra tetra: 3-D tetrahedra and Voronoi cells as VTK XML, parsed back with python3
 add_test(NAME cli_tetra COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/tetra_test.sh
   $<TARGET_FILE:voroterra_cli>)
+# Geographic coordinates (compress --crs, decode --to lonlat through GeographicLib,
+# docs/IO.md); without GeographicLib in the build only its error message is checked
+add_test(NAME geo COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/geo_test.sh
+  $<TARGET_FILE:voroterra_cli> $<TARGET_FILE:vt_datagen_cli>)
+# PNG previews and plots (render, plot, report --plot), checked with python3 (zlib, xml)
+add_test(NAME render COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/render_test.sh
+  $<TARGET_FILE:voroterra_cli> $<TARGET_FILE:vt_datagen_cli>)
 # Conformance streams (docs/FORMAT.md): valid goldens through the CLI (byte-identical
 # re-encoding, decode, report), damaged ones through the library and the CLI.
 add_executable(golden_errors golden/golden_errors.c)
@@ -13,19 +20,6 @@ target_compile_options(golden_errors PRIVATE ${VT_WARNINGS})
 add_test(NAME golden_errors COMMAND golden_errors ${CMAKE_CURRENT_SOURCE_DIR}/golden-errors)
 add_test(NAME golden COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden_test.sh
   $<TARGET_FILE:voroterra_cli>)
-# Geographic coordinates (compress --crs, decode --to lonlat through GeographicLib,
-# docs/IO.md); without GeographicLib in the build only its error message is checked
-add_test(NAME geo COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/geo_test.sh
-  $<TARGET_FILE:voroterra_cli> $<TARGET_FILE:vt_datagen_cli>)
-# PNG previews and plots (render, plot, report --plot), checked with python3 (zlib, xml)
-add_test(NAME render COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/render_test.sh
-  $<TARGET_FILE:voroterra_cli> $<TARGET_FILE:vt_datagen_cli>)
-# VTK files (voroterra export, voroterra/vtk.h) read back with VTK's own readers through
-# python3-vtk9; skipped (77) without VTK in the build or the python module
-add_test(NAME vtk COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/vtk_test.sh
-  $<TARGET_FILE:voroterra_cli> $<TARGET_FILE:vt_datagen_cli> $<TARGET_FILE:test_io_vtk>)
-set_tests_properties(vtk PROPERTIES SKIP_RETURN_CODE 77
-  ENVIRONMENT VTK_SMP_BACKEND_IN_USE=Sequential)
 # Packaging: the manual page against the --help texts, and the installed tree used from
 # outside (cmake --install into a temporary prefix, a consumer built with find_package
 # and with pkg-config).  Consumers need the sanitizer flags the build uses everywhere.
@@ -39,6 +33,12 @@ add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_t
   ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_COMMAND} ${CMAKE_C_COMPILER} $<CONFIG>
   "${VT_CONSUMER_FLAGS}")
 set_tests_properties(install PROPERTIES TIMEOUT 120)
+# VTK files (voroterra export, voroterra/vtk.h) read back with VTK's own readers through
+# python3-vtk9; skipped (77) without VTK in the build or the python module
+add_test(NAME vtk COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/vtk_test.sh
+  $<TARGET_FILE:voroterra_cli> $<TARGET_FILE:vt_datagen_cli> $<TARGET_FILE:test_io_vtk>)
+set_tests_properties(vtk PROPERTIES SKIP_RETURN_CODE 77
+  ENVIRONMENT VTK_SMP_BACKEND_IN_USE=Sequential)
 if(VT_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

@@ -648,7 +648,7 @@ gen_versions() { # peer-versions: what produced the peers' rows
     echo
     sed 's/^/    /' "$peers/versions.txt"
     echo
-    echo "voroterra: built from the working tree at commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown),"
+    echo "voroterra: the binaries of \`$bindir\` (checkout at commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown)),"
     echo "\`$("$vt" --version 2>/dev/null | head -1)\`; run of $(date -u +%Y-%m-%d);"
     echo "machine: $(nproc) cores, $(awk '/MemTotal/ { printf "%.0f GiB", $2 / 1048576 }' /proc/meminfo), $(. /etc/os-release && echo "$PRETTY_NAME"), $(gcc --version | head -1)."
 }

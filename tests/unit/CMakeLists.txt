@@ -22,6 +22,13 @@ vt_unit_test(test_stream)
 vt_unit_test(test_delaunay3)
 vt_unit_test(test_voronoi3)
 vt_unit_test(test_alloc3)
+# OpenEXR rasters: the test writes and reads files with the OpenEXRCore API itself
+vt_unit_test(test_io_exr)
+if(VT_HAVE_EXR)
+  target_link_libraries(test_io_exr PRIVATE OpenEXR::OpenEXRCore)
+  target_compile_definitions(test_io_exr PRIVATE VT_HAVE_EXR=1)
+endif()
+vt_unit_test(test_io_asc)
 vt_unit_test(test_geo)
 # the projection checks need GeographicLib in the library; without it test_geo checks
 # the plain-C parts and that the stubs name the missing library
