@@ -9,8 +9,12 @@
  * standard, unclipped ones (partition of unity, linear precision, lambda_i(site j) =
  * delta_ij).
  *   - q equal to a site: weight 1 on that site;
- *   - q elsewhere on the hull boundary or outside the hull: VT_E_OUTSIDE (the 2-D limit
- *     on hull facets is not implemented), never an extrapolated guess.
+ *   - q elsewhere on the hull boundary (exactly in a hull plane): the limit of the
+ *     coordinates from inside, so the interpolant is continuous up to the boundary - on
+ *     an edge of the hull polytope linear interpolation between the edge's two sites
+ *     around q, inside a planar face weights on the face's natural neighbours of q only
+ *     (partition of unity and linear precision hold there too);
+ *   - q outside the hull: VT_E_OUTSIDE, never an extrapolated guess.
  *
  * The natural neighbours are found exactly (the sites of the tetrahedra whose
  * circumsphere strictly contains q, by the exact double-query insphere); the volumes

@@ -13,6 +13,8 @@
  *   4. the part stolen from neighbour i: q's cell clipped by the bisectors of i and every
  *      other natural neighbour (almost every point of q's cell has its old nearest site
  *      in N(q)); lambda_i is its volume over the sum of all parts.
+ * For q on the hull boundary (found exactly: a hull plane through q), the limit of these
+ * coordinates from inside, in closed form (on_hull below).
  * Natural neighbours are taken in lattice order, which makes the result canonical.
  */
 #include "delaunay3/dt3_internal.h"
@@ -38,6 +40,8 @@ struct vt_sibson3 {
     double *wt;
     size_t cap_wt;
     struct vt3__poly cell, part;
+    double *pg; /* 2-D polygons of the hull-facet case: cell, part, clip scratch */
+    size_t cap_pg;
 };
 
 int vt_sibson3_create(const vt_delaunay3 *dt, const struct vt_allocator *alloc, vt_sibson3 **out)
@@ -71,6 +75,7 @@ void vt_sibson3_destroy(vt_sibson3 *s)
     vt__free(&al, s->wt);
     vt3__poly_free(&al, &s->cell);
     vt3__poly_free(&al, &s->part);
+    vt__free(&al, s->pg);
     vt__free(&al, s);
 }
 
@@ -174,6 +179,320 @@ static void bisector(const double *p, const double *s, double n[3], double *k)
          ((s[0] * s[0] + s[1] * s[1] + s[2] * s[2]) - (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]));
 }
 
+/* ---- q on the hull boundary --------------------------------------------------------
+ * The coordinates there are defined as their limit from inside (so the interpolant is
+ * continuous up to the boundary), computed exactly in closed form rather than guessed:
+ *   - on an edge of the hull polytope: the 1-D limit, linear interpolation between the
+ *     edge's two sites around q (as in 2-D on a hull edge);
+ *   - inside a planar face of the hull: supported on the face's natural neighbours of q
+ *     (its 2-D Delaunay neighbours among the face's sites) with weights given by volumes
+ *     of polyhedra in (plane, handicap) space - see step 6 of on_hull.  They are not the
+ *     face's 2-D Sibson coordinates (those are only the handicap-0 slice); the unit test
+ *     checks the limit against interior queries approaching the face.
+ * The coplanar hull triangles form a 2-D Delaunay triangulation of the face's sites (a
+ * facet's empty circumsphere cuts the plane in the triangle's circumcircle), so the 2-D
+ * conflict region is found exactly on them: a hull triangle conflicts with q iff q (in
+ * the plane) is strictly inside the circumsphere of the finite tetrahedron behind it.
+ * Volumes are computed in double precision in an orthonormal frame of the plane chosen
+ * from the natural neighbours in lattice order, so the result stays canonical. */
+
+/* The finite tetrahedron behind hull triangle g (an infinite tetrahedron) and its vertex
+ * off the triangle. */
+static uint32_t behind(const vt_delaunay3 *dt, uint32_t g, uint32_t *apex)
+{
+    uint32_t nb = dt->tet[g].n[3];
+    *apex = dt->tet[nb >> 2].v[nb & 3];
+    return nb >> 2;
+}
+
+/* Side of q relative to the edge of hull triangle g opposite its vertex k, in the
+ * triangle's plane (q in that plane): > 0 on the triangle's side, 0 on the edge's line.
+ * The plane through the edge and the apex behind g cuts the facet plane in that line. */
+static int edge_side(const vt_delaunay3 *dt, uint32_t g, int k, struct vt3__q q)
+{
+    const uint32_t *v = dt->tet[g].v;
+    struct vt3__pt a = dt->pts[v[(k + 1) % 3]], b = dt->pts[v[(k + 2) % 3]];
+    uint32_t d;
+    int sq, sc;
+    behind(dt, g, &d);
+    sq = vt3__orient3d_q(a, b, dt->pts[d], q);
+    sc = vt3__orient3d(a, b, dt->pts[d], dt->pts[v[k]]);
+    return sq * sc;
+}
+
+/* The hull triangle across the edge of g opposite vertex k, and whether it lies in g's
+ * plane (its vertex off the edge coplanar with g's triangle). */
+static uint32_t across(const vt_delaunay3 *dt, uint32_t g, int k, int *coplanar)
+{
+    uint32_t e = dt->tet[g].n[k], h = e >> 2;
+    const uint32_t *v = dt->tet[g].v;
+    *coplanar = vt3__orient3d(dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]],
+                              dt->pts[dt->tet[h].v[e & 3]]) == 0;
+    return h;
+}
+
+/* Coordinates of q on the hull boundary, in the plane of hull triangle g0 (q coplanar
+ * with it and inside the closed hull). */
+static int on_hull(vt_sibson3 *s, struct vt3__q q, uint32_t g0, size_t *n)
+{
+    const vt_delaunay3 *dt = s->dt;
+    const struct vt_allocator *al = &s->al;
+    uint32_t g = g0, ref[3];
+    size_t steps, nl = 0, nb = 0, nn = 0, i, j;
+    double org[3], qf[3], u[3], w[3], lo[2], hi[2], total = 0, scale = 0;
+    int k, r, cop;
+
+    *n = 0;
+    /* 1. walk in the plane to the hull triangle containing q (closed); q is in the face
+     * polygon, so the walk never meets an edge of the polytope */
+    for (steps = 0;; steps++) {
+        if (steps > dt->ninf)
+            return VT_E_CHECK;
+        for (k = 0; k < 3; k++)
+            if (edge_side(dt, g, k, q) < 0)
+                break;
+        if (k == 3)
+            break;
+        g = across(dt, g, k, &cop);
+        if (!cop)
+            return VT_E_CHECK;
+    }
+    memcpy(ref, dt->tet[g].v, sizeof ref);
+    for (k = 0; k < 3; k++) {
+        struct vt3__pt p = dt->pts[ref[k]];
+        if (p.x == q.x && p.y == q.y && p.z == q.z) {
+            s->nn[0] = ref[k], s->wt[0] = 1.0;
+            *n = 1;
+            return VT_OK;
+        }
+    }
+    org[0] = nearbyint(q.x), org[1] = nearbyint(q.y), org[2] = nearbyint(q.z);
+    qf[0] = q.x - org[0], qf[1] = q.y - org[1], qf[2] = q.z - org[2];
+
+    /* 2. on an edge of the polytope: the 1-D limit between the edge's two sites */
+    for (k = 0; k < 3; k++) {
+        if (edge_side(dt, g, k, q) != 0)
+            continue;
+        across(dt, g, k, &cop);
+        if (!cop) {
+            uint32_t a = ref[(k + 1) % 3], b = ref[(k + 2) % 3];
+            struct vt3__pt pa, pb;
+            double ab[3], aq[3], t;
+            if (cmp_site(dt, b, a) < 0) {
+                uint32_t x = a;
+                a = b, b = x;
+            }
+            pa = dt->pts[a], pb = dt->pts[b];
+            ab[0] = (double)pb.x - pa.x, ab[1] = (double)pb.y - pa.y, ab[2] = (double)pb.z - pa.z;
+            aq[0] = qf[0] - (pa.x - org[0]), aq[1] = qf[1] - (pa.y - org[1]),
+            aq[2] = qf[2] - (pa.z - org[2]);
+            t = (aq[0] * ab[0] + aq[1] * ab[1] + aq[2] * ab[2]) /
+                (ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2]);
+            t = t < 0 ? 0 : t > 1 ? 1 : t;
+            s->nn[0] = a, s->wt[0] = 1.0 - t;
+            s->nn[1] = b, s->wt[1] = t;
+            *n = 2;
+            return VT_OK;
+        }
+    }
+
+    /* 3. the 2-D conflict region on the coplanar hull triangles, breadth first; boundary
+     * edges at the end of `list` as 4 * triangle + k */
+    if ((r = state_reserve(s, 64)) != VT_OK ||
+        (r = vt__grow(al, (void **)&s->list, &s->cap_list, 256, sizeof *s->list)) != VT_OK)
+        return r;
+    if (++s->stamp == 0) {
+        memset(s->set, 0, s->cap_set * sizeof *s->set);
+        s->stamp = 1;
+    }
+    state_put(s, g, 1);
+    s->list[nl++] = g;
+    for (i = 0; i < nl; i++) {
+        uint32_t gi = s->list[i];
+        for (k = 0; k < 3; k++) {
+            uint32_t h = across(dt, gi, k, &cop);
+            int st = cop ? state_get(s, h) : 2;
+            if (nl + nb + 1 >= s->cap_list) {
+                size_t oc = s->cap_list;
+                if ((r = vt__grow(al, (void **)&s->list, &s->cap_list, nl + nb + 2,
+                                  sizeof *s->list)) != VT_OK)
+                    return r;
+                memmove(s->list + s->cap_list - nb, s->list + oc - nb, nb * sizeof *s->list);
+            }
+            if (st == 0) {
+                uint32_t d, f = behind(dt, h, &d);
+                const uint32_t *v = dt->tet[f].v;
+                st = vt3__insphere_q(dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]], dt->pts[v[3]],
+                                     q) > 0
+                         ? 1
+                         : 2;
+                if ((r = state_reserve(s, nl + nb + 2)) != VT_OK)
+                    return r;
+                state_put(s, h, st);
+                if (st == 1) {
+                    s->list[nl++] = h;
+                    continue;
+                }
+            }
+            if (st == 2)
+                s->list[s->cap_list - 1 - nb++] = 4 * gi + (uint32_t)k;
+        }
+    }
+    /* natural neighbours: the region's vertices, in lattice order */
+    if ((r = vt__grow(al, (void **)&s->nn, &s->cap_nn, 3 * nl, sizeof *s->nn)) != VT_OK)
+        return r;
+    for (i = 0; i < nl; i++)
+        for (k = 0; k < 3; k++)
+            s->nn[nn++] = dt->tet[s->list[i]].v[k];
+    sort_sites(dt, s->nn, nn);
+    for (i = 0, j = 0; i < nn; i++)
+        if (j == 0 || s->nn[i] != s->nn[j - 1])
+            s->nn[j++] = s->nn[i];
+    nn = j;
+    if (nn < 3)
+        return VT_E_CHECK;
+    if ((r = vt__grow(al, (void **)&s->wt, &s->cap_wt, nn, sizeof *s->wt)) != VT_OK)
+        return r;
+
+    /* 4. the frame: u along nn[0] -> nn[1], w in the plane perpendicular to it (the
+     * plane's normal from the first neighbour not on that line); 2-D coordinates
+     * relative to q */
+    {
+        struct vt3__pt p0 = dt->pts[s->nn[0]], p1 = dt->pts[s->nn[1]];
+        double e1[3] = { (double)p1.x - p0.x, (double)p1.y - p0.y, (double)p1.z - p0.z };
+        double nrm[3] = { 0, 0, 0 }, l;
+        for (i = 2; i < nn; i++) {
+            struct vt3__pt pk = dt->pts[s->nn[i]];
+            double e2[3] = { (double)pk.x - p0.x, (double)pk.y - p0.y, (double)pk.z - p0.z };
+            nrm[0] = e1[1] * e2[2] - e1[2] * e2[1]; /* exact: products < 2^41 */
+            nrm[1] = e1[2] * e2[0] - e1[0] * e2[2];
+            nrm[2] = e1[0] * e2[1] - e1[1] * e2[0];
+            if (nrm[0] != 0 || nrm[1] != 0 || nrm[2] != 0)
+                break;
+        }
+        if (i == nn)
+            return VT_E_CHECK;
+        l = sqrt(e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2]);
+        u[0] = e1[0] / l, u[1] = e1[1] / l, u[2] = e1[2] / l;
+        w[0] = nrm[1] * u[2] - nrm[2] * u[1];
+        w[1] = nrm[2] * u[0] - nrm[0] * u[2];
+        w[2] = nrm[0] * u[1] - nrm[1] * u[0];
+        l = sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+        w[0] /= l, w[1] /= l, w[2] /= l;
+    }
+    /* the neighbours' 2-D coordinates, relative to q */
+    if ((r = vt__grow(al, (void **)&s->pg, &s->cap_pg, 2 * nn, sizeof *s->pg)) != VT_OK)
+        return r;
+    for (i = 0; i < nn; i++) {
+        struct vt3__pt p = dt->pts[s->nn[i]];
+        double d[3] = { (p.x - org[0]) - qf[0], (p.y - org[1]) - qf[1], (p.z - org[2]) - qf[2] };
+        s->pg[2 * i] = d[0] * u[0] + d[1] * u[1] + d[2] * u[2];
+        s->pg[2 * i + 1] = d[0] * w[0] + d[1] * w[1] + d[2] * w[2];
+        scale = fmax(scale, fmax(fabs(s->pg[2 * i]), fabs(s->pg[2 * i + 1])));
+    }
+
+    /* 5. the box of q's 2-D cell: around the circumcentres of (q, boundary edge) */
+    lo[0] = lo[1] = INFINITY, hi[0] = hi[1] = -INFINITY;
+    for (i = 0; i < nb; i++) {
+        uint32_t e = s->list[s->cap_list - 1 - i], gi = e >> 2, kk = e & 3;
+        uint32_t ia = dt->tet[gi].v[(kk + 1) % 3], ib = dt->tet[gi].v[(kk + 2) % 3];
+        double A[2], B[2], D, la, lb, c[2];
+        size_t xa = nn, xb = nn;
+        for (j = 0; j < nn; j++) {
+            xa = s->nn[j] == ia ? j : xa;
+            xb = s->nn[j] == ib ? j : xb;
+        }
+        if (xa == nn || xb == nn)
+            return VT_E_CHECK;
+        A[0] = s->pg[2 * xa], A[1] = s->pg[2 * xa + 1];
+        B[0] = s->pg[2 * xb], B[1] = s->pg[2 * xb + 1];
+        D = 2.0 * (A[0] * B[1] - A[1] * B[0]);
+        la = A[0] * A[0] + A[1] * A[1], lb = B[0] * B[0] + B[1] * B[1];
+        if (D == 0)
+            return VT_E_CHECK;
+        c[0] = (B[1] * la - A[1] * lb) / D, c[1] = (A[0] * lb - B[0] * la) / D;
+        for (k = 0; k < 2; k++) {
+            lo[k] = fmin(lo[k], c[k]);
+            hi[k] = fmax(hi[k], c[k]);
+        }
+    }
+    if (!(lo[0] <= hi[0] && lo[1] <= hi[1]))
+        return VT_E_CHECK;
+
+    /* 6. the limit.  At height h above the facet, q at depth e below it, a point (y, h)
+     * is closer to q than to face site s iff |y - q|^2 + 2 h e + e^2 <= |y - s|^2: q's
+     * cross-section is its 2-D cell with a handicap t = 2 h e, shrinking as h grows, and
+     * the old cells' cross-sections far out are the face's 2-D cells (sites off the
+     * plane lose at large h).  As e -> 0 the bounded part inside the hull becomes
+     * negligible, and with t as the third coordinate (dh = dt / 2e for every part alike)
+     *     lambda_i = vol(P_i) / sum_j vol(P_j),
+     *     P_i = { (y, t) : t >= 0,  |y|^2 + t <= |y - s_j|^2 for every neighbour j,
+     *                      |y - s_i| <= |y - s_k| for every neighbour k }
+     * (q at the origin) - convex polyhedra, as the interior case's parts are. */
+    {
+        double bl[3], bh[3], T = 0, Y, tau;
+        for (k = 0; k < 2; k++) {
+            double span = hi[k] - lo[k];
+            lo[k] -= 1e-6 * span + 1e-9 * scale, hi[k] += 1e-6 * span + 1e-9 * scale;
+        }
+        /* The handicap's range: t <= min_j (|y - s_j|^2 - |y|^2) <= sum_k b_k |s_k|^2 for
+         * any convex weights b with sum b_k s_k = q = 0, e.g. the barycentric coordinates
+         * in the triangle containing q, so T = the largest |s_k|^2 of that triangle
+         * bounds it - a local bound, where the cell's extent may be huge (q near an
+         * edge of the face).  t is then scaled to the cell's extent Y, so that the box
+         * is about as high as it is wide and the clipper's relative tolerance applies
+         * to both alike. */
+        for (k = 0; k < 3; k++) {
+            struct vt3__pt p = dt->pts[ref[k]];
+            double d[3] = { (p.x - org[0]) - qf[0], (p.y - org[1]) - qf[1],
+                            (p.z - org[2]) - qf[2] };
+            T = fmax(T, d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        }
+        Y = fmax(hi[0] - lo[0], hi[1] - lo[1]);
+        if (!(T > 0) || !(Y > 0) || !isfinite(Y))
+            return VT_E_CHECK;
+        tau = 1.01 * T / Y; /* t = tau t', t' in [0, Y] */
+        bl[0] = lo[0], bl[1] = lo[1], bl[2] = 0;
+        bh[0] = hi[0], bh[1] = hi[1], bh[2] = Y;
+        if ((r = vt3__poly_box(al, &s->cell, bl, bh, VT_NO_SITE3)) != VT_OK)
+            return r;
+        for (i = 0; i < nn && s->cell.nf; i++) {
+            const double *si = s->pg + 2 * i;
+            /* 2 s . y + tau t' <= |s|^2, halved */
+            double nv[3] = { si[0], si[1], 0.5 * tau }, kk = 0.5 * (si[0] * si[0] + si[1] * si[1]);
+            if ((r = vt3__poly_clip(al, &s->cell, nv, kk, s->nn[i])) != VT_OK)
+                return r;
+        }
+        if (!s->cell.nf)
+            return VT_E_CHECK;
+        for (i = 0; i < nn; i++) {
+            const double *si = s->pg + 2 * i;
+            double v;
+            if ((r = vt3__poly_copy(al, &s->part, &s->cell)) != VT_OK)
+                return r;
+            for (j = 0; j < nn && s->part.nf; j++) {
+                const double *sj = s->pg + 2 * j;
+                double nv[3] = { sj[0] - si[0], sj[1] - si[1], 0 };
+                double kk =
+                    0.5 * ((sj[0] * sj[0] + sj[1] * sj[1]) - (si[0] * si[0] + si[1] * si[1]));
+                if (j == i)
+                    continue;
+                if ((r = vt3__poly_clip(al, &s->part, nv, kk, s->nn[j])) != VT_OK)
+                    return r;
+            }
+            v = s->part.nf ? vt3__poly_volume(&s->part) : 0.0;
+            s->wt[i] = v > 0 ? v : 0.0;
+            total += s->wt[i];
+        }
+    }
+    if (!(total > 0))
+        return VT_E_CHECK;
+    for (i = 0; i < nn; i++)
+        s->wt[i] /= total;
+    *n = nn;
+    return VT_OK;
+}
+
 /* The coordinates of the normalised query q into s->nn[0..*n) and s->wt[0..*n). */
 static int compute(vt_sibson3 *s, struct vt3__q q, size_t *n)
 {
@@ -227,9 +546,14 @@ static int compute(vt_sibson3 *s, struct vt3__q q, size_t *n)
             int st = state_get(s, u);
             if (st == 0) {
                 if (v[3] == VT3__INF) {
-                    /* q strictly inside the hull is strictly inside every hull plane */
-                    if (vt3__orient3d_q(dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]], q) >= 0)
+                    /* q strictly inside the hull is strictly inside every hull plane; q
+                     * in a hull plane is on the boundary (t contains q), beyond one is
+                     * outside */
+                    int o = vt3__orient3d_q(dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]], q);
+                    if (o > 0)
                         return VT_E_OUTSIDE;
+                    if (o == 0)
+                        return on_hull(s, q, u, n);
                     st = 2;
                 } else {
                     st = vt3__insphere_q(dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]], dt->pts[v[3]],

@@ -18,3 +18,4 @@ endfunction()
 vt_fuzz_target(fuzz_mesh_build)
 vt_fuzz_target(fuzz_decoder)
 vt_fuzz_target(fuzz_raster) # .exr and .asc readers (voroterra/io.h)
+vt_fuzz_target(fuzz_mesh3) # the 3-D core: tetrahedralisation, cells, Sibson

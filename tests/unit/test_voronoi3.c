@@ -6,10 +6,14 @@
  * and cospherical inputs, cells against a brute-force construction (clipping by every
  * other site), Voronoi vertices equidistant from their tetrahedra, and Sibson's
  * coordinates: partition of unity, linear precision, f(site) = f, agreement with a
- * brute force over all sites, canonical results, outside / boundary / NaN statuses.
+ * brute force over all sites, canonical results, outside / boundary / NaN statuses;
+ * on the hull boundary the 2-D coordinates of the facet's sites (against the 2-D
+ * module), the 1-D ones on polytope edges, and the limit of the interior coordinates.
  */
 #include "delaunay3/poly3.h"
+#include "voroterra/delaunay.h"
 #include "voroterra/delaunay3.h"
+#include "voroterra/sibson.h"
 #include "voroterra/sibson3.h"
 #include "voroterra/voronoi3.h"
 #include "test_util.h"
@@ -489,8 +493,10 @@ static void test_sibson(void)
         }
         /* outside, on the boundary, not finite, range, too small */
         CHECK(vt_sibson3_coords(sb, -5, 10, 10, ids, w, 1024, &m) == VT_E_OUTSIDE, "outside");
-        CHECK(vt_sibson3_coords(sb, 0, 10.5, 10.5, ids, w, 1024, &m) == VT_E_OUTSIDE,
+        CHECK(vt_sibson3_coords(sb, 0, 10.5, 10.5, ids, w, 1024, &m) == VT_OK && m >= 2,
               "on the hull boundary");
+        CHECK(vt_sibson3_coords(sb, 0, -0.5, 10.5, ids, w, 1024, &m) == VT_E_OUTSIDE,
+              "in a hull plane, beyond the hull");
         CHECK(vt_sibson3_coords(sb, NAN, 1, 1, ids, w, 1024, &m) == VT_E_NONFINITE, "NaN");
         CHECK(vt_sibson3_coords(sb, 1e13, 1, 1, ids, w, 1024, &m) == VT_E_RANGE, "range");
         CHECK(vt_sibson3_coords(sb, 300.5, 300.25, 299.75, ids, w, 1, &m) == VT_E_DST_TOO_SMALL &&
@@ -557,10 +563,257 @@ static void test_sibson(void)
     free(xyz);
 }
 
+/* One boundary query: status OK, every neighbour in the plane n . p = k, partition of
+ * unity, linear precision; returns the number of neighbours (0 on failure). */
+static size_t hull_query(vt_sibson3 *sb, const vt_delaunay3 *dt, const double q[3],
+                         const int64_t nrm[3], int64_t k, uint32_t *ids, double *w, double *maxpu,
+                         double *maxlin)
+{
+    size_t m = 0, j;
+    double su = 0, l[3] = { 0, 0, 0 };
+    int a, r = vt_sibson3_coords(sb, q[0], q[1], q[2], ids, w, 1024, &m);
+    CHECK(r == VT_OK, "boundary query (%.17g %.17g %.17g): %d", q[0], q[1], q[2], r);
+    if (r != VT_OK)
+        return 0;
+    for (j = 0; j < m; j++) {
+        int32_t p[3];
+        vt_delaunay3_site(dt, ids[j], p);
+        CHECK(nrm[0] * p[0] + nrm[1] * p[1] + nrm[2] * p[2] == k,
+              "neighbour (%d %d %d) off the facet plane", p[0], p[1], p[2]);
+        CHECK(w[j] >= 0, "negative weight");
+        su += w[j];
+        for (a = 0; a < 3; a++)
+            l[a] += w[j] * p[a];
+    }
+    *maxpu = fmax(*maxpu, fabs(su - 1));
+    for (a = 0; a < 3; a++)
+        *maxlin = fmax(*maxlin, fabs(l[a] - q[a]));
+    return m;
+}
+
+/* Whether two neighbour lists hold the same ids. */
+static int same_set(const uint32_t *a, size_t na, const uint32_t *b, size_t nb)
+{
+    size_t i, j;
+    if (na != nb)
+        return 0;
+    for (i = 0; i < na; i++) {
+        for (j = 0; j < nb && b[j] != a[i]; j++)
+            ;
+        if (j == nb)
+            return 0;
+    }
+    return 1;
+}
+
+/* Largest difference between the coordinates (ids, w)[m] and (ids2, w2)[m2], matched
+ * by site id (a site missing on one side has weight 0 there). */
+static double coord_diff(const uint32_t *ids, const double *w, size_t m, const uint32_t *ids2,
+                         const double *w2, size_t m2)
+{
+    double d = 0;
+    size_t i, j;
+    for (i = 0; i < m; i++) {
+        double o = 0;
+        for (j = 0; j < m2; j++)
+            if (ids2[j] == ids[i])
+                o = w2[j];
+        d = fmax(d, fabs(w[i] - o));
+    }
+    for (j = 0; j < m2; j++) {
+        int found = 0;
+        for (i = 0; i < m; i++)
+            found |= ids[i] == ids2[j];
+        if (!found)
+            d = fmax(d, w2[j]);
+    }
+    return d;
+}
+
+static void test_sibson_hull(void)
+{
+    int32_t *xyz = malloc(3 * 4000 * sizeof *xyz);
+    uint32_t ids[1024], ids2[1024];
+    double w[1024], w2[1024];
+    uint64_t s = 77;
+    double maxpu = 0, maxlin = 0, maxlim = 0, maxedge = 0;
+    size_t n, i, m, m2, nface = 0, nedge = 0, nbdiff = 0;
+    int round;
+
+    /* rounds 0, 1: the cube [0, 600]^3 as a 7^3 lattice (cocircular facets) and as random
+     * interior points with random lattice points on its faces; queries on the face
+     * x = 0 against the 2-D module on that face's sites */
+    for (round = 0; round < 2; round++) {
+        vt_delaunay3 *dt;
+        vt_sibson3 *sb = NULL;
+        vt_delaunay *d2 = NULL;
+        vt_sibson *s2 = NULL;
+        uint32_t map2[4000], bid[4000], inv2[4000];
+        size_t nf = 0;
+        int32_t fxy[2 * 4000];
+        n = 0;
+        if (round == 0) {
+            int32_t x, y, z;
+            for (z = 0; z <= 600; z += 100)
+                for (y = 0; y <= 600; y += 100)
+                    for (x = 0; x <= 600; x += 100, n++)
+                        xyz[3 * n] = x, xyz[3 * n + 1] = y, xyz[3 * n + 2] = z;
+        } else {
+            for (i = 0; i < 8; i++, n++) {
+                xyz[3 * n] = (i & 1) ? 600 : 0, xyz[3 * n + 1] = (i & 2) ? 600 : 0;
+                xyz[3 * n + 2] = (i & 4) ? 600 : 0;
+            }
+            for (i = 0; i < 600; i++, n++) {
+                int a, f = (int)(i % 8); /* 6 faces, and interior points */
+                for (a = 0; a < 3; a++)
+                    xyz[3 * n + (size_t)a] = 1 + t_randint(&s, 599);
+                if (f < 6)
+                    xyz[3 * n + (size_t)(f % 3)] = f < 3 ? 0 : 600;
+            }
+        }
+        dt = build(xyz, n);
+        CHECK(vt_sibson3_create(dt, NULL, &sb) == VT_OK, "create");
+        /* the face x = 0 in 2-D: (y, z) */
+        vt_delaunay_create(0, NULL, &d2);
+        for (i = 0; i < vt_delaunay3_site_count(dt); i++) {
+            int32_t p[3];
+            vt_delaunay3_site(dt, (uint32_t)i, p);
+            if (p[0] == 0)
+                fxy[2 * nf] = p[1], fxy[2 * nf + 1] = p[2], map2[nf++] = (uint32_t)i;
+        }
+        CHECK(vt_delaunay_insert_batch(d2, nf, fxy, bid, NULL) == VT_OK, "2-D face");
+        for (i = 0; i < nf; i++) /* 2-D site id -> 3-D site id */
+            inv2[bid[i]] = map2[i];
+        CHECK(vt_sibson_create(d2, NULL, &s2) == VT_OK, "2-D sibson");
+        for (i = 0; i < 400; i++) {
+            int64_t nx[3] = { 1, 0, 0 };
+            double q[3] = { 0, 0.25 + t_unif(&s) * 599.5, 0.25 + t_unif(&s) * 599.5 };
+            uint32_t i2[1024];
+            size_t j, m3;
+            int r;
+            if (i % 4 == 0) /* lattice lines, cell centres, Voronoi vertices of the face */
+                q[1] = 50.0 * (1 + t_randint(&s, 11)), q[2] = 25.0 * (1 + t_randint(&s, 23));
+            m = hull_query(sb, dt, q, nx, 0, ids, w, &maxpu, &maxlin);
+            if (!m)
+                continue;
+            nface++;
+            /* the 2-D module on the face's sites: the same neighbours (the coordinates
+             * differ: the limit weighs the shrinking power cells, not just the first) */
+            r = vt_sibson_coords(s2, q[1], q[2], i2, w2, 1024, &m2);
+            CHECK(r == VT_OK, "2-D reference %d", r);
+            for (j = 0; j < m2; j++)
+                ids2[j] = inv2[i2[j]];
+            nbdiff += !same_set(ids, m, ids2, m2);
+            /* the limit from inside: linear convergence to these coordinates */
+            if (i % 4 == 1) {
+                double d1, d3;
+                CHECK(vt_sibson3_coords(sb, 1e-2, q[1], q[2], ids2, w2, 1024, &m3) == VT_OK,
+                      "inside");
+                d1 = coord_diff(ids, w, m, ids2, w2, m3);
+                CHECK(vt_sibson3_coords(sb, 1e-4, q[1], q[2], ids2, w2, 1024, &m3) == VT_OK,
+                      "just inside");
+                d3 = coord_diff(ids, w, m, ids2, w2, m3);
+                maxlim = fmax(maxlim, d3);
+                CHECK(d3 < 0.03 * d1 + 1e-6,
+                      "no convergence from inside: %.3g at 1e-2, %.3g at 1e-4", d1, d3);
+            }
+        }
+        /* the edge x = y = 0 of the cube: linear between the two sites around q */
+        for (i = 0; i < 50; i++) {
+            int64_t nx[3] = { 1, 0, 0 };
+            double q[3] = { 0, 0, 0.5 + t_unif(&s) * 599 }, lo = -1, hi = 1e9;
+            size_t j;
+            m = hull_query(sb, dt, q, nx, 0, ids, w, &maxpu, &maxlin);
+            CHECK(m == 2, "edge query: %zu neighbours", m);
+            for (j = 0; j < vt_delaunay3_site_count(dt); j++) {
+                int32_t p[3];
+                vt_delaunay3_site(dt, (uint32_t)j, p);
+                if (p[0] == 0 && p[1] == 0) {
+                    lo = p[2] <= q[2] && p[2] > lo ? p[2] : lo;
+                    hi = p[2] >= q[2] && p[2] < hi ? p[2] : hi;
+                }
+            }
+            if (m == 2) {
+                int32_t pa[3], pb[3];
+                size_t m3;
+                CHECK(vt_sibson3_coords(sb, 1e-4, 1e-4, q[2], ids2, w2, 1024, &m3) == VT_OK,
+                      "inside, near the edge");
+                maxlim = fmax(maxlim, coord_diff(ids, w, m, ids2, w2, m3));
+                vt_delaunay3_site(dt, ids[0], pa);
+                vt_delaunay3_site(dt, ids[1], pb);
+                CHECK(pa[2] == lo && pb[2] == hi, "edge neighbours %d %d, want %g %g", pa[2], pb[2],
+                      lo, hi);
+                maxedge = fmax(maxedge, fabs(w[1] - (q[2] - lo) / (hi - lo)));
+            }
+            nedge++;
+        }
+        CHECK(vt_sibson3_coords(sb, 0, 700, 10, ids, w, 1024, &m) == VT_E_OUTSIDE,
+              "face plane beyond the face");
+        vt_sibson_destroy(s2);
+        vt_delaunay_destroy(d2);
+        vt_sibson3_destroy(sb);
+        vt_delaunay3_destroy(dt);
+    }
+
+    /* round 2: a slanted facet x + y + z = 600 (the corner tetrahedron) with lattice
+     * points on it and random points inside */
+    {
+        vt_delaunay3 *dt;
+        vt_sibson3 *sb = NULL;
+        int32_t x, y;
+        n = 0;
+        xyz[0] = 0, xyz[1] = 0, xyz[2] = 0, n = 1;
+        for (y = 0; y <= 600; y += 100)
+            for (x = 0; x + y <= 600; x += 100, n++)
+                xyz[3 * n] = x, xyz[3 * n + 1] = y, xyz[3 * n + 2] = 600 - x - y;
+        for (i = 0; i < 300; i++) {
+            int32_t p[3];
+            do {
+                p[0] = 1 + t_randint(&s, 400), p[1] = 1 + t_randint(&s, 400);
+                p[2] = 1 + t_randint(&s, 400);
+            } while (p[0] + p[1] + p[2] >= 600);
+            memcpy(xyz + 3 * n++, p, sizeof p);
+        }
+        dt = build(xyz, n);
+        vt_sibson3_create(dt, NULL, &sb);
+        for (i = 0; i < 300; i++) {
+            int64_t nx[3] = { 1, 1, 1 };
+            double q[3], qi[3], e = 1e-4;
+            size_t m3;
+            do {
+                q[0] = 0.25 * t_randint(&s, 2401), q[1] = 0.25 * t_randint(&s, 2401);
+            } while (q[0] + q[1] > 600);
+            q[2] = 600 - q[0] - q[1];
+            m = hull_query(sb, dt, q, nx, 600, ids, w, &maxpu, &maxlin);
+            if (!m)
+                continue;
+            nface++;
+            qi[0] = q[0] - e, qi[1] = q[1] - e, qi[2] = q[2] - e;
+            if (qi[0] > 0 && qi[1] > 0 && qi[2] > 0 &&
+                vt_sibson3_coords(sb, qi[0], qi[1], qi[2], ids2, w2, 1024, &m3) == VT_OK)
+                maxlim = fmax(maxlim, coord_diff(ids, w, m, ids2, w2, m3));
+        }
+        CHECK(vt_sibson3_coords(sb, -10, 300, 310, ids, w, 1024, &m) == VT_E_OUTSIDE,
+              "slanted plane beyond the facet");
+        vt_sibson3_destroy(sb);
+        vt_delaunay3_destroy(dt);
+    }
+    printf("# hull boundary: %zu facet and %zu edge queries; PU %.2g, linear %.2g, "
+           "limit from 1e-4 inside %.2g, edge %.2g\n",
+           nface, nedge, maxpu, maxlin, maxlim, maxedge);
+    CHECK(maxpu < 1e-13, "partition of unity off by %.3g", maxpu);
+    CHECK(maxlin < 1e-9, "linear precision off by %.3g", maxlin);
+    CHECK(nbdiff == 0, "%zu facet queries with other neighbours than the 2-D module's", nbdiff);
+    CHECK(maxedge < 1e-12, "edge coordinates off by %.3g", maxedge);
+    CHECK(maxlim < 1e-3, "coordinates 1e-4 inside differ from the boundary ones by %.3g", maxlim);
+    free(xyz);
+}
+
 int main(void)
 {
     test_seed_example();
     test_cells();
     test_sibson();
+    test_sibson_hull();
     return t_report("test_voronoi3");
 }
