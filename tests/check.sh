@@ -43,12 +43,12 @@ ctest --test-dir build-minimal --output-on-failure -j"$jobs"
 
 echo "== fuzz (short)"
 # VT_SANITIZE adds -fno-sanitize-recover=all, so that UBSan findings stop the fuzzer.
-# VT_FUZZ_SECONDS per target (default 30, two targets).
+# VT_FUZZ_SECONDS per target (default 30, three targets).
 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
     -DCMAKE_CXX_COMPILER=clang++ -DVT_BUILD_FUZZ=ON -DVT_SANITIZE=ON -DVT_BUILD_BENCH=OFF \
     -DVT_BUILD_TESTS=ON
-cmake --build build-fuzz -j"$jobs" --target fuzz_mesh_build fuzz_decoder
-for t in fuzz_mesh_build fuzz_decoder; do
+cmake --build build-fuzz -j"$jobs" --target fuzz_mesh_build fuzz_decoder fuzz_mesh3
+for t in fuzz_mesh_build fuzz_decoder fuzz_mesh3; do
     scratch="$(mktemp -d)"
     ./build-fuzz/bin/$t -max_total_time="${VT_FUZZ_SECONDS:-30}" -max_len=4096 -timeout=30 \
         -artifact_prefix="$scratch/" "$scratch" "tests/fuzz/corpus/$t" >"$scratch.log" 2>&1 ||
