@@ -163,22 +163,20 @@ int vt3__poly_clip(const struct vt_allocator *al, struct vt3__poly *p, const dou
     /* A vertex within rounding of the plane is taken to lie on it: where more than
      * three planes meet (every lattice cell's corner, every cospherical vertex) the
      * computed vertex is off the later planes by a few ulps, and splitting it would
-     * leave slivers and a tangle of tiny faces.  The tolerance is 2^-40 of the frame's
-     * scale; this is construction, not a predicate (the Delaunay topology is exact). */
-    {
-        double R = fabs(k) / (fabs(n[0]) + fabs(n[1]) + fabs(n[2]) + 1e-300), tol;
-        for (i = 0; i < 3 * p->nv; i++)
-            R = fabs(p->v[i]) > R ? fabs(p->v[i]) : R;
-        tol = 0x1p-40 * (fabs(n[0]) + fabs(n[1]) + fabs(n[2])) * R;
-        for (i = 0; i < p->nv; i++) {
-            const double *x = p->v + 3 * i;
-            double d = (n[0] * x[0] + n[1] * x[1] + n[2] * x[2]) - k;
-            if (fabs(d) <= tol)
-                d = 0;
-            p->d[i] = d;
-            dmax = d > dmax ? d : dmax;
-            dmin = d < dmin ? d : dmin;
-        }
+     * leave slivers and a tangle of tiny faces.  The tolerance is 2^-40 of the terms of
+     * n . x - k at that vertex (not of the whole frame: a cell with a far spike - a
+     * nearly flat tetrahedron's circumcentre - must not blur the small features near
+     * the frame's origin); this is construction, not a predicate (the Delaunay topology
+     * is exact). */
+    for (i = 0; i < p->nv; i++) {
+        const double *x = p->v + 3 * i;
+        double t0 = n[0] * x[0], t1 = n[1] * x[1], t2 = n[2] * x[2];
+        double d = (t0 + t1 + t2) - k;
+        if (fabs(d) <= 0x1p-40 * (fabs(t0) + fabs(t1) + fabs(t2) + fabs(k)))
+            d = 0;
+        p->d[i] = d;
+        dmax = d > dmax ? d : dmax;
+        dmin = d < dmin ? d : dmin;
     }
     if (!(dmax > 0))
         return VT_OK; /* nothing to cut (at most touching) */
