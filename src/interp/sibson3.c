@@ -148,6 +148,58 @@ static void sort_sites(const vt_delaunay3 *dt, uint32_t *v, size_t n)
     }
 }
 
+/* Start a region search at `first`: scratch ready, a fresh stamp, list = { first }. */
+static int region_start(vt_sibson3 *s, uint32_t first)
+{
+    int r;
+    if ((r = state_reserve(s, 64)) != VT_OK ||
+        (r = vt__grow(&s->al, (void **)&s->list, &s->cap_list, 256, sizeof *s->list)) != VT_OK)
+        return r;
+    if (++s->stamp == 0) {
+        memset(s->set, 0, s->cap_set * sizeof *s->set);
+        s->stamp = 1;
+    }
+    state_put(s, first, 1);
+    s->list[0] = first;
+    return VT_OK;
+}
+
+/* Room for one more entry in `list`: nl region members at the front, nb boundary
+ * entries at the back (growing downwards, moved along when the list grows). */
+static int list_room(vt_sibson3 *s, size_t nl, size_t nb)
+{
+    size_t oc = s->cap_list;
+    int r;
+    if (nl + nb + 1 < s->cap_list)
+        return VT_OK;
+    if ((r = vt__grow(&s->al, (void **)&s->list, &s->cap_list, nl + nb + 2, sizeof *s->list)) !=
+        VT_OK)
+        return r;
+    memmove(s->list + s->cap_list - nb, s->list + oc - nb, nb * sizeof *s->list);
+    return VT_OK;
+}
+
+/* The natural neighbours: the distinct first `per` vertices of the region's list[0..nl)
+ * (per = 4: tetrahedra; 3: hull triangles), in lattice order, into s->nn; s->wt sized. */
+static int gather_sites(vt_sibson3 *s, size_t nl, int per, size_t *nn)
+{
+    const vt_delaunay3 *dt = s->dt;
+    size_t i, j, m = 0;
+    int k, r;
+    if ((r = vt__grow(&s->al, (void **)&s->nn, &s->cap_nn, (size_t)per * nl, sizeof *s->nn)) !=
+        VT_OK)
+        return r;
+    for (i = 0; i < nl; i++)
+        for (k = 0; k < per; k++)
+            s->nn[m++] = dt->tet[s->list[i]].v[k];
+    sort_sites(dt, s->nn, m);
+    for (i = 0, j = 0; i < m; i++)
+        if (j == 0 || s->nn[i] != s->nn[j - 1])
+            s->nn[j++] = s->nn[i];
+    *nn = j;
+    return vt__grow(&s->al, (void **)&s->wt, &s->cap_wt, j, sizeof *s->wt);
+}
+
 /* Circumcentre of (a, b, c, q) relative to the frame origin (all in frame coordinates);
  * 0 if degenerate. */
 static int circumcentre_d(const double *a, const double *b, const double *c, const double *q,
@@ -177,6 +229,39 @@ static void bisector(const double *p, const double *s, double n[3], double *k)
     n[0] = s[0] - p[0], n[1] = s[1] - p[1], n[2] = s[2] - p[2];
     *k = 0.5 *
          ((s[0] * s[0] + s[1] * s[1] + s[2] * s[2]) - (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]));
+}
+
+/* The parts of q's cell (in s->cell) stolen from each natural neighbour, at frame
+ * positions pos[3 i ..]: the cell clipped by the bisectors of neighbour i and every
+ * other one; lambda_i = its volume over the sum, into s->wt, *n = nn. */
+static int stolen_parts(vt_sibson3 *s, const double *pos, size_t nn, size_t *n)
+{
+    double total = 0;
+    size_t i, j;
+    int r;
+    for (i = 0; i < nn; i++) {
+        const double *si = pos + 3 * i;
+        double v;
+        if ((r = vt3__poly_copy(&s->al, &s->part, &s->cell)) != VT_OK)
+            return r;
+        for (j = 0; j < nn && s->part.nf; j++) {
+            double nv[3], kk;
+            if (j == i)
+                continue;
+            bisector(si, pos + 3 * j, nv, &kk);
+            if ((r = vt3__poly_clip(&s->al, &s->part, nv, kk, s->nn[j])) != VT_OK)
+                return r;
+        }
+        v = s->part.nf ? vt3__poly_volume(&s->part) : 0.0;
+        s->wt[i] = v > 0 ? v : 0.0;
+        total += s->wt[i];
+    }
+    if (!(total > 0))
+        return VT_E_CHECK;
+    for (i = 0; i < nn; i++)
+        s->wt[i] /= total;
+    *n = nn;
+    return VT_OK;
 }
 
 /* ---- q on the hull boundary --------------------------------------------------------
@@ -239,7 +324,7 @@ static int on_hull(vt_sibson3 *s, struct vt3__q q, uint32_t g0, size_t *n)
     const struct vt_allocator *al = &s->al;
     uint32_t g = g0, ref[3];
     size_t steps, nl = 0, nb = 0, nn = 0, i, j;
-    double org[3], qf[3], u[3], w[3], lo[2], hi[2], total = 0, scale = 0;
+    double org[3], qf[3], u[3], w[3], lo[2], hi[2], scale = 0;
     int k, r, cop;
 
     *n = 0;
@@ -298,27 +383,16 @@ static int on_hull(vt_sibson3 *s, struct vt3__q q, uint32_t g0, size_t *n)
 
     /* 3. the 2-D conflict region on the coplanar hull triangles, breadth first; boundary
      * edges at the end of `list` as 4 * triangle + k */
-    if ((r = state_reserve(s, 64)) != VT_OK ||
-        (r = vt__grow(al, (void **)&s->list, &s->cap_list, 256, sizeof *s->list)) != VT_OK)
+    if ((r = region_start(s, g)) != VT_OK)
         return r;
-    if (++s->stamp == 0) {
-        memset(s->set, 0, s->cap_set * sizeof *s->set);
-        s->stamp = 1;
-    }
-    state_put(s, g, 1);
-    s->list[nl++] = g;
+    nl = 1;
     for (i = 0; i < nl; i++) {
         uint32_t gi = s->list[i];
         for (k = 0; k < 3; k++) {
             uint32_t h = across(dt, gi, k, &cop);
             int st = cop ? state_get(s, h) : 2;
-            if (nl + nb + 1 >= s->cap_list) {
-                size_t oc = s->cap_list;
-                if ((r = vt__grow(al, (void **)&s->list, &s->cap_list, nl + nb + 2,
-                                  sizeof *s->list)) != VT_OK)
-                    return r;
-                memmove(s->list + s->cap_list - nb, s->list + oc - nb, nb * sizeof *s->list);
-            }
+            if ((r = list_room(s, nl, nb)) != VT_OK)
+                return r;
             if (st == 0) {
                 uint32_t d, f = behind(dt, h, &d);
                 const uint32_t *v = dt->tet[f].v;
@@ -339,20 +413,10 @@ static int on_hull(vt_sibson3 *s, struct vt3__q q, uint32_t g0, size_t *n)
         }
     }
     /* natural neighbours: the region's vertices, in lattice order */
-    if ((r = vt__grow(al, (void **)&s->nn, &s->cap_nn, 3 * nl, sizeof *s->nn)) != VT_OK)
+    if ((r = gather_sites(s, nl, 3, &nn)) != VT_OK)
         return r;
-    for (i = 0; i < nl; i++)
-        for (k = 0; k < 3; k++)
-            s->nn[nn++] = dt->tet[s->list[i]].v[k];
-    sort_sites(dt, s->nn, nn);
-    for (i = 0, j = 0; i < nn; i++)
-        if (j == 0 || s->nn[i] != s->nn[j - 1])
-            s->nn[j++] = s->nn[i];
-    nn = j;
     if (nn < 3)
         return VT_E_CHECK;
-    if ((r = vt__grow(al, (void **)&s->wt, &s->cap_wt, nn, sizeof *s->wt)) != VT_OK)
-        return r;
 
     /* 4. the frame: u along nn[0] -> nn[1], w in the plane perpendicular to it (the
      * plane's normal from the first neighbour not on that line); 2-D coordinates
@@ -381,14 +445,15 @@ static int on_hull(vt_sibson3 *s, struct vt3__q q, uint32_t g0, size_t *n)
         w[0] /= l, w[1] /= l, w[2] /= l;
     }
     /* the neighbours' 2-D coordinates, relative to q */
-    if ((r = vt__grow(al, (void **)&s->pg, &s->cap_pg, 2 * nn, sizeof *s->pg)) != VT_OK)
+    if ((r = vt__grow(al, (void **)&s->pg, &s->cap_pg, 3 * nn, sizeof *s->pg)) != VT_OK)
         return r;
     for (i = 0; i < nn; i++) {
         struct vt3__pt p = dt->pts[s->nn[i]];
         double d[3] = { (p.x - org[0]) - qf[0], (p.y - org[1]) - qf[1], (p.z - org[2]) - qf[2] };
-        s->pg[2 * i] = d[0] * u[0] + d[1] * u[1] + d[2] * u[2];
-        s->pg[2 * i + 1] = d[0] * w[0] + d[1] * w[1] + d[2] * w[2];
-        scale = fmax(scale, fmax(fabs(s->pg[2 * i]), fabs(s->pg[2 * i + 1])));
+        s->pg[3 * i] = d[0] * u[0] + d[1] * u[1] + d[2] * u[2];
+        s->pg[3 * i + 1] = d[0] * w[0] + d[1] * w[1] + d[2] * w[2];
+        s->pg[3 * i + 2] = 0; /* the handicap coordinate of a site */
+        scale = fmax(scale, fmax(fabs(s->pg[3 * i]), fabs(s->pg[3 * i + 1])));
     }
 
     /* 5. the box of q's 2-D cell: around the circumcentres of (q, boundary edge) */
@@ -404,8 +469,8 @@ static int on_hull(vt_sibson3 *s, struct vt3__q q, uint32_t g0, size_t *n)
         }
         if (xa == nn || xb == nn)
             return VT_E_CHECK;
-        A[0] = s->pg[2 * xa], A[1] = s->pg[2 * xa + 1];
-        B[0] = s->pg[2 * xb], B[1] = s->pg[2 * xb + 1];
+        A[0] = s->pg[3 * xa], A[1] = s->pg[3 * xa + 1];
+        B[0] = s->pg[3 * xb], B[1] = s->pg[3 * xb + 1];
         D = 2.0 * (A[0] * B[1] - A[1] * B[0]);
         la = A[0] * A[0] + A[1] * A[1], lb = B[0] * B[0] + B[1] * B[1];
         if (D == 0)
@@ -457,7 +522,7 @@ static int on_hull(vt_sibson3 *s, struct vt3__q q, uint32_t g0, size_t *n)
         if ((r = vt3__poly_box(al, &s->cell, bl, bh, VT_NO_SITE3)) != VT_OK)
             return r;
         for (i = 0; i < nn && s->cell.nf; i++) {
-            const double *si = s->pg + 2 * i;
+            const double *si = s->pg + 3 * i;
             /* 2 s . y + tau t' <= |s|^2, halved */
             double nv[3] = { si[0], si[1], 0.5 * tau }, kk = 0.5 * (si[0] * si[0] + si[1] * si[1]);
             if ((r = vt3__poly_clip(al, &s->cell, nv, kk, s->nn[i])) != VT_OK)
@@ -465,32 +530,8 @@ static int on_hull(vt_sibson3 *s, struct vt3__q q, uint32_t g0, size_t *n)
         }
         if (!s->cell.nf)
             return VT_E_CHECK;
-        for (i = 0; i < nn; i++) {
-            const double *si = s->pg + 2 * i;
-            double v;
-            if ((r = vt3__poly_copy(al, &s->part, &s->cell)) != VT_OK)
-                return r;
-            for (j = 0; j < nn && s->part.nf; j++) {
-                const double *sj = s->pg + 2 * j;
-                double nv[3] = { sj[0] - si[0], sj[1] - si[1], 0 };
-                double kk =
-                    0.5 * ((sj[0] * sj[0] + sj[1] * sj[1]) - (si[0] * si[0] + si[1] * si[1]));
-                if (j == i)
-                    continue;
-                if ((r = vt3__poly_clip(al, &s->part, nv, kk, s->nn[j])) != VT_OK)
-                    return r;
-            }
-            v = s->part.nf ? vt3__poly_volume(&s->part) : 0.0;
-            s->wt[i] = v > 0 ? v : 0.0;
-            total += s->wt[i];
-        }
     }
-    if (!(total > 0))
-        return VT_E_CHECK;
-    for (i = 0; i < nn; i++)
-        s->wt[i] /= total;
-    *n = nn;
-    return VT_OK;
+    return stolen_parts(s, s->pg, nn, n);
 }
 
 /* The coordinates of the normalised query q into s->nn[0..*n) and s->wt[0..*n). */
@@ -499,8 +540,8 @@ static int compute(vt_sibson3 *s, struct vt3__q q, size_t *n)
     const vt_delaunay3 *dt = s->dt;
     const struct vt_allocator *al = &s->al;
     uint32_t t, start;
-    size_t nl = 0, nb = 0, nn = 0, i, j, seen = 1;
-    double org[3], qf[3], lo[3], hi[3], total = 0;
+    size_t nl = 0, nb = 0, nn = 0, i, seen = 1;
+    double org[3], qf[3], lo[3], hi[3];
     int r, k;
 
     *n = 0;
@@ -529,15 +570,9 @@ static int compute(vt_sibson3 *s, struct vt3__q q, size_t *n)
 
     /* The conflict region, breadth first; its boundary faces go to the end of `list`
      * as 4 * tet + face, growing downwards. */
-    if ((r = state_reserve(s, 64)) != VT_OK ||
-        (r = vt__grow(al, (void **)&s->list, &s->cap_list, 256, sizeof *s->list)) != VT_OK)
+    if ((r = region_start(s, t)) != VT_OK)
         return r;
-    if (++s->stamp == 0) {
-        memset(s->set, 0, s->cap_set * sizeof *s->set);
-        s->stamp = 1;
-    }
-    state_put(s, t, 1);
-    s->list[nl++] = t;
+    nl = 1;
     for (i = 0; i < nl; i++) {
         uint32_t ti = s->list[i];
         for (k = 0; k < 4; k++) {
@@ -565,42 +600,21 @@ static int compute(vt_sibson3 *s, struct vt3__q q, size_t *n)
                     return r;
                 state_put(s, u, st);
                 if (st == 1) {
-                    if (nl + nb + 1 >= s->cap_list) {
-                        size_t oc = s->cap_list;
-                        if ((r = vt__grow(al, (void **)&s->list, &s->cap_list, nl + nb + 2,
-                                          sizeof *s->list)) != VT_OK)
-                            return r;
-                        memmove(s->list + s->cap_list - nb, s->list + oc - nb,
-                                nb * sizeof *s->list);
-                    }
+                    if ((r = list_room(s, nl, nb)) != VT_OK)
+                        return r;
                     s->list[nl++] = u;
                     continue;
                 }
             }
             if (st == 2) {
-                if (nl + nb + 1 >= s->cap_list) {
-                    size_t oc = s->cap_list;
-                    if ((r = vt__grow(al, (void **)&s->list, &s->cap_list, nl + nb + 2,
-                                      sizeof *s->list)) != VT_OK)
-                        return r;
-                    memmove(s->list + s->cap_list - nb, s->list + oc - nb, nb * sizeof *s->list);
-                }
+                if ((r = list_room(s, nl, nb)) != VT_OK)
+                    return r;
                 s->list[s->cap_list - 1 - nb++] = 4 * ti + (uint32_t)k;
             }
         }
     }
     /* Natural neighbours: the region's vertices, in lattice order. */
-    if ((r = vt__grow(al, (void **)&s->nn, &s->cap_nn, 4 * nl, sizeof *s->nn)) != VT_OK)
-        return r;
-    for (i = 0; i < nl; i++)
-        for (k = 0; k < 4; k++)
-            s->nn[nn++] = dt->tet[s->list[i]].v[k];
-    sort_sites(dt, s->nn, nn);
-    for (i = 0, j = 0; i < nn; i++)
-        if (j == 0 || s->nn[i] != s->nn[j - 1])
-            s->nn[j++] = s->nn[i];
-    nn = j;
-    if ((r = vt__grow(al, (void **)&s->wt, &s->cap_wt, nn, sizeof *s->wt)) != VT_OK)
+    if ((r = gather_sites(s, nl, 4, &nn)) != VT_OK)
         return r;
 
     /* Frame: the lattice point nearest q, so that site coordinates are exact and so is
@@ -648,32 +662,14 @@ static int compute(vt_sibson3 *s, struct vt3__q q, size_t *n)
         if ((r = vt3__poly_clip(al, &s->cell, nv, kk, s->nn[i])) != VT_OK)
             return r;
     }
+    if ((r = vt__grow(al, (void **)&s->pg, &s->cap_pg, 3 * nn, sizeof *s->pg)) != VT_OK)
+        return r;
     for (i = 0; i < nn; i++) {
-        struct vt3__pt pi = dt->pts[s->nn[i]];
-        double si[3] = { pi.x - org[0], pi.y - org[1], pi.z - org[2] }, v;
-        if ((r = vt3__poly_copy(al, &s->part, &s->cell)) != VT_OK)
-            return r;
-        for (j = 0; j < nn && s->part.nf; j++) {
-            struct vt3__pt pj;
-            double sj[3], nv[3], kk;
-            if (j == i)
-                continue;
-            pj = dt->pts[s->nn[j]];
-            sj[0] = pj.x - org[0], sj[1] = pj.y - org[1], sj[2] = pj.z - org[2];
-            bisector(si, sj, nv, &kk);
-            if ((r = vt3__poly_clip(al, &s->part, nv, kk, s->nn[j])) != VT_OK)
-                return r;
-        }
-        v = s->part.nf ? vt3__poly_volume(&s->part) : 0.0;
-        s->wt[i] = v > 0 ? v : 0.0;
-        total += s->wt[i];
+        struct vt3__pt p = dt->pts[s->nn[i]];
+        s->pg[3 * i] = p.x - org[0], s->pg[3 * i + 1] = p.y - org[1],
+                  s->pg[3 * i + 2] = p.z - org[2];
     }
-    if (!(total > 0))
-        return VT_E_CHECK;
-    for (i = 0; i < nn; i++)
-        s->wt[i] /= total;
-    *n = nn;
-    return VT_OK;
+    return stolen_parts(s, s->pg, nn, n);
 }
 
 int vt_sibson3_coords(vt_sibson3 *s, double x, double y, double z, uint32_t *ids, double *w,
