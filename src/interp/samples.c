@@ -38,6 +38,8 @@ struct vt_samples {
     uint32_t *seen, *rep, epoch; /* per-update stamps: owner-checked, reported */
     uint32_t *changed, *moved, *prev;
     size_t nchanged, nmoved, cap_changed, cap_moved, cap_prev;
+    uint32_t *sortbuf; /* radix-sort scratch for `changed` */
+    size_t cap_sortbuf;
 };
 
 void vt_samples_destroy(vt_samples *S)
@@ -55,6 +57,7 @@ void vt_samples_destroy(vt_samples *S)
     vt__free(&al, S->seen);
     vt__free(&al, S->rep);
     vt__free(&al, S->changed);
+    vt__free(&al, S->sortbuf);
     vt__free(&al, S->moved);
     vt__free(&al, S->prev);
     vt__free(&al, S);
@@ -460,10 +463,50 @@ static int at_site_fn(vt_samples *S, const vt_delaunay *dt, uint32_t site, const
     return check_owner(S, dt, site, k);
 }
 
-static int cmp_u32(const void *a, const void *b)
+/* Sort the changed list ascending (sample order keeps the caller's evaluations
+ * coherent, and makes its sums independent of the visiting order).  The keys are
+ * distinct sample indices below S->n: an LSD radix sort on 11-bit digits, as many as
+ * n needs (two up to 2^22 samples); insertion sort for short lists. */
+static int sort_changed(vt_samples *S)
 {
-    uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
-    return (x > y) - (x < y);
+    uint32_t *a = S->changed, *b, bits = 0;
+    size_t n = S->nchanged, i, pass;
+    int r;
+    if (n < 48) {
+        for (i = 1; i < n; i++) {
+            uint32_t x = a[i];
+            size_t j = i;
+            for (; j > 0 && a[j - 1] > x; j--)
+                a[j] = a[j - 1];
+            a[j] = x;
+        }
+        return VT_OK;
+    }
+    if ((r = vt__grow(&S->al, (void **)&S->sortbuf, &S->cap_sortbuf, n, sizeof *S->sortbuf)) !=
+        VT_OK)
+        return r;
+    b = S->sortbuf;
+    while (bits < 32 && ((uint64_t)S->n >> bits) > 0)
+        bits += 11;
+    for (pass = 0; pass * 11 < bits; pass++) {
+        size_t cnt[2048], sh = 11 * pass, sum = 0;
+        uint32_t *t;
+        memset(cnt, 0, sizeof cnt);
+        for (i = 0; i < n; i++)
+            cnt[(a[i] >> sh) & 2047]++;
+        for (i = 0; i < 2048; i++) {
+            size_t c = cnt[i];
+            cnt[i] = sum, sum += c;
+        }
+        for (i = 0; i < n; i++)
+            b[cnt[(a[i] >> sh) & 2047]++] = a[i];
+        t = a, a = b, b = t;
+    }
+    if (a != S->changed) { /* an odd number of passes: the result is in the scratch */
+        S->sortbuf = S->changed, S->changed = a;
+        i = S->cap_sortbuf, S->cap_sortbuf = S->cap_changed, S->cap_changed = i;
+    }
+    return VT_OK;
 }
 
 int vt_samples_update(vt_samples *S, const vt_delaunay *dt, uint32_t site, const uint32_t **changed,
@@ -530,8 +573,8 @@ int vt_samples_update(vt_samples *S, const vt_delaunay *dt, uint32_t site, const
     if ((r = visit_box(S, dt, site, none, box, at_site_fn)) != VT_OK)
         return r;
 
-    if (S->nchanged > 1) /* (qsort must not see the NULL of an empty list) */
-        qsort(S->changed, S->nchanged, sizeof *S->changed, cmp_u32);
+    if ((r = sort_changed(S)) != VT_OK)
+        return r;
     if (changed)
         *changed = S->changed;
     if (nchanged)
