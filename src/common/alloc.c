@@ -1,10 +1,14 @@
 /* alloc.c - allocator plumbing.  The library never calls malloc directly so that
  * callers (and the tests that fail the Nth allocation) control every byte. */
+#define _DEFAULT_SOURCE /* madvise */
 #include "common/alloc.h"
 
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 static void *default_alloc(void *opaque, size_t size)
 {
@@ -90,4 +94,20 @@ int vt__grow(const struct vt_allocator *al, void **ptr, size_t *cap, size_t need
     *ptr = p;
     *cap = ncap;
     return VT_OK;
+}
+
+void vt__advise_huge(const struct vt_allocator *al, void *ptr, size_t bytes)
+{
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    const uintptr_t huge = (uintptr_t)2 << 20;
+    uintptr_t a, b;
+    if (!ptr || al->alloc != default_alloc || bytes < ((size_t)64 << 20))
+        return;
+    a = ((uintptr_t)ptr + huge - 1) & ~(huge - 1);
+    b = ((uintptr_t)ptr + bytes) & ~(huge - 1);
+    if (b > a)
+        (void)madvise((void *)a, b - a, MADV_HUGEPAGE); /* advice only: failure is fine */
+#else
+    (void)al, (void)ptr, (void)bytes;
+#endif
 }

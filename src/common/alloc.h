@@ -14,6 +14,12 @@ void vt__free(const struct vt_allocator *al, void *ptr);
  * Growth is by 1.5x so repeated single insertions stay amortised O(1) without the
  * 2x slack of doubling (the Delaunay memory target is per site). */
 int vt__grow(const struct vt_allocator *al, void **ptr, size_t *cap, size_t need, size_t elem);
+/* Ask for transparent huge pages over a large block (>= 64 MB) that came from the
+ * default allocator (Linux madvise(MADV_HUGEPAGE) on its 2 MB-aligned interior; a
+ * caller's allocator is left alone).  For arrays touched at random, such as the 3-D
+ * tetrahedra: one fault per 2 MB instead of per 4 kB, and far fewer TLB misses.  Pure
+ * advice - nothing changes if the kernel declines. */
+void vt__advise_huge(const struct vt_allocator *al, void *ptr, size_t bytes);
 /* n * elem without overflow; returns 0 (and sets *out to SIZE_MAX) on overflow. */
 int vt__mul_ok(size_t n, size_t elem, size_t *out);
 

@@ -54,11 +54,15 @@ static int reserve_pts(vt_delaunay3 *dt, size_t n)
 static int reserve_tets(vt_delaunay3 *dt, size_t extra)
 {
     size_t need = dt->ntet + (extra > dt->nfree ? extra - dt->nfree : 0);
+    int r;
     if (need <= dt->cap_tet)
         return VT_OK;
     if (need > VT3__MAX_TETS)
         return VT_E_NOMEM;
-    return vt__grow(&dt->al, (void **)&dt->tet, &dt->cap_tet, need, sizeof *dt->tet);
+    r = vt__grow(&dt->al, (void **)&dt->tet, &dt->cap_tet, need, sizeof *dt->tet);
+    if (r == VT_OK) /* the tetrahedra are touched at random: huge pages pay */
+        vt__advise_huge(&dt->al, dt->tet, dt->cap_tet * sizeof *dt->tet);
+    return r;
 }
 
 int vt_delaunay3_create(size_t expected_sites, const struct vt_allocator *alloc, vt_delaunay3 **out)
