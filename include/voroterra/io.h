@@ -42,6 +42,7 @@ struct vt_points {
     double *x, *y, *z;
     size_t n;
     size_t skipped_lines; /* blank lines and '#' comments */
+    double *v;            /* vt_io_read_xyzv: the value column; NULL otherwise */
 };
 
 /*
@@ -50,6 +51,13 @@ struct vt_points {
  * @return VT_OK, VT_E_IO, VT_E_CORRUPT, VT_E_NONFINITE (NaN/inf coordinate), VT_E_NOMEM.
  */
 VT_API int vt_io_read_xyz(const char *path, struct vt_points *out, char *err, size_t errcap);
+/*
+ * Read `x y z value` text (3-D points with a value each, e.g. for voroterra tetra --at),
+ * the same syntax; x, y and z must be finite, the value may be anything strtod reads.
+ * @return as vt_io_read_xyz.
+ */
+VT_API int vt_io_read_xyzv(const char *path, struct vt_points *out, char *err, size_t errcap);
+/* Free the arrays of a vt_points (any reader); accepts NULL. */
 VT_API void vt_io_points_free(struct vt_points *p);
 
 /*

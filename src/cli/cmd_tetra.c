@@ -22,6 +22,7 @@
 #include "cli/cli.h"
 #include "voroterra/delaunay3.h"
 #include "voroterra/io.h"
+#include "voroterra/sibson3.h"
 #include "voroterra/voronoi3.h"
 #include "voroterra/vtk.h"
 
@@ -31,6 +32,7 @@ static void tetra_usage(FILE *f)
 {
     fprintf(f, "usage: voroterra tetra INPUT.xyz [--tets FILE.vtu] [--cells FILE.vtp]\n"
                "                       [--format ascii|binary|vtk] [--no-check] [--quiet]\n"
+               "       voroterra tetra INPUT.xyzv --at QUERIES.xyz [-o OUT.xyzv] [...]\n"
                "\n"
                "Build the exact, canonical 3-D Delaunay tetrahedralisation of the points of\n"
                "INPUT.xyz ('x y z' per line, blank- or comma-separated, '#' comments; '-' reads\n"
@@ -52,6 +54,13 @@ static void tetra_usage(FILE *f)
                "  --format F         ascii (default): VTK XML with ASCII arrays; binary: inline\n"
                "                     base64 arrays; vtk: VTK's own writer (appended zlib data,\n"
                "                     needs a build with VTK)\n"
+               "  --at QUERIES.xyz   interpolate: INPUT has a value per point ('x y z value'),\n"
+               "                     and each query point ('x y z') gets the 3-D Sibson\n"
+               "                     (natural-neighbour) interpolant of those values; points\n"
+               "                     outside the hull get nan (counted on stderr), points on\n"
+               "                     its boundary the limit from inside\n"
+               "  -o FILE            where --at writes 'x y z value' lines, in the queries'\n"
+               "                     order ('-' = stdout, the default)\n"
                "  --no-check         skip the self-check\n"
                "  --quiet            no summary line on stderr\n"
                "\n"
@@ -374,7 +383,7 @@ static int write_all(size_t n, const char *const *paths, const struct vt_vtk_mes
 /* ---- the command ---------------------------------------------------------------------- */
 
 struct topts {
-    const char *input, *tets, *cells;
+    const char *input, *tets, *cells, *at, *out;
     int format, check, quiet;
 };
 
@@ -408,6 +417,14 @@ static int parse(int argc, char **argv, struct topts *o, int *done)
             else
                 return vt_cli_fail(VT_EXIT_USAGE, cmd, "--format needs ascii, binary or vtk");
             a++;
+        } else if (!strcmp(s, "--at") || !strcmp(s, "-o") || !strcmp(s, "--output")) {
+            if (!v || !*v)
+                return vt_cli_fail(VT_EXIT_USAGE, cmd, "%s needs a file name", s);
+            if (!strcmp(s, "--at"))
+                o->at = v;
+            else
+                o->out = v;
+            a++;
         } else if (!strcmp(s, "--no-check")) {
             o->check = 0;
         } else if (!strcmp(s, "--quiet") || !strcmp(s, "-q")) {
@@ -424,6 +441,20 @@ static int parse(int argc, char **argv, struct topts *o, int *done)
     }
     if (!o->input)
         return vt_cli_fail(VT_EXIT_USAGE, cmd, "give an input file (x y z per line)");
+    if (o->out && !o->at)
+        return vt_cli_fail(VT_EXIT_USAGE, cmd, "-o goes with --at (the interpolated values)");
+    if (o->at && !o->out)
+        o->out = "-";
+    if (o->at && !strcmp(o->at, "-") && !strcmp(o->input, "-"))
+        return vt_cli_fail(VT_EXIT_USAGE, cmd, "only one of INPUT and --at can be '-'");
+    if (o->out) {
+        const char *w[2] = { o->tets, o->cells };
+        int k;
+        for (k = 0; k < 2; k++)
+            if (w[k] && !strcmp(w[k], o->out))
+                return vt_cli_fail(VT_EXIT_USAGE, cmd, "-o and --%s name the same file",
+                                   k ? "cells" : "tets");
+    }
     if (o->tets && o->cells && !strcmp(o->tets, o->cells) && strcmp(o->tets, "-"))
         return vt_cli_fail(VT_EXIT_USAGE, cmd, "--tets and --cells name the same file");
     if (o->tets && o->cells && !strcmp(o->tets, "-") && !strcmp(o->cells, "-"))
@@ -481,10 +512,63 @@ static void polys_free(struct polys *P)
     free(P->xyz), free(P->conn), free(P->off), free(P->site), free(P->nbr), free(P->vol);
 }
 
+/* --at: the 3-D Sibson interpolant of the input's values at every query point, written
+ * as 'x y z value' lines to o->out in one piece.  A site's value is its first input
+ * point's (the merge rule of the sites). */
+static int interpolate(const struct topts *o, const struct vt_points *pts,
+                       const struct vt_points *q, const vt_delaunay3 *dt, const uint32_t *ids,
+                       const struct lattice3 *lat)
+{
+    struct vt_cli_buf b;
+    vt_sibson3 *sb = NULL;
+    double *vals = NULL;
+    size_t ns = vt_delaunay3_site_count(dt), i, nout = 0;
+    char err[512];
+    int r, code = VT_EXIT_DATA;
+
+    memset(&b, 0, sizeof b);
+    vals = malloc((ns ? ns : 1) * sizeof *vals);
+    if (!vals || vt_sibson3_create(dt, NULL, &sb) != VT_OK) {
+        vt_cli_fail(0, cmd, "out of memory for %zu sites", ns);
+        goto out;
+    }
+    for (i = pts->n; i-- > 0;) /* the first input point of each site wins */
+        vals[ids[i]] = pts->v[i];
+    for (i = 0; i < q->n; i++) {
+        double v = NAN;
+        r = vt_sibson3_value(sb, vals, 1, (q->x[i] - lat->x0[0]) / lat->step,
+                             (q->y[i] - lat->x0[1]) / lat->step, (q->z[i] - lat->x0[2]) / lat->step,
+                             &v);
+        if (r == VT_E_OUTSIDE || r == VT_E_RANGE) {
+            v = NAN, nout++;
+        } else if (r != VT_OK) {
+            vt_cli_fail(0, cmd, "%s: query %zu: %s", o->at, i + 1, vt_strerror(r));
+            goto out;
+        }
+        if (vt_cli_buf_printf(&b, "%.17g %.17g %.17g %.17g\n", q->x[i], q->y[i], q->z[i], v)) {
+            vt_cli_fail(0, cmd, "out of memory for the output");
+            goto out;
+        }
+    }
+    if ((r = vt_io_write_atomic(o->out, b.p, b.len, err, sizeof err)) != VT_OK) {
+        vt_cli_fail(0, cmd, "%s", err);
+        goto out;
+    }
+    if (nout)
+        vt_cli_fail(0, cmd, "note: %s: %zu of %zu points lie outside the sites' hull (value nan)",
+                    o->at, nout, q->n);
+    code = VT_EXIT_OK;
+out:
+    vt_sibson3_destroy(sb);
+    free(vals);
+    vt_cli_buf_free(&b);
+    return code;
+}
+
 int vt_cmd_tetra(int argc, char **argv)
 {
     struct topts o;
-    struct vt_points pts;
+    struct vt_points pts, qp;
     struct lattice3 lat;
     struct polys P;
     vt_delaunay3 *dt = NULL;
@@ -498,11 +582,25 @@ int vt_cmd_tetra(int argc, char **argv)
     int code, done, r;
 
     memset(&pts, 0, sizeof pts);
+    memset(&qp, 0, sizeof qp);
     memset(&P, 0, sizeof P);
     if ((code = parse(argc, argv, &o, &done)) != VT_EXIT_OK || done)
         return code;
-    if ((r = vt_io_read_xyz(o.input, &pts, err, sizeof err)) != VT_OK)
+    if ((r = o.at ? vt_io_read_xyzv(o.input, &pts, err, sizeof err)
+                  : vt_io_read_xyz(o.input, &pts, err, sizeof err)) != VT_OK)
         return vt_cli_fail(VT_EXIT_DATA, cmd, "%s", err);
+    if (o.at) { /* the queries first: their errors before any work */
+        if ((r = vt_io_read_xyz(o.at, &qp, err, sizeof err)) != VT_OK) {
+            code = vt_cli_fail(VT_EXIT_DATA, cmd, "%s", err);
+            goto out;
+        }
+        for (i = 0; i < qp.n; i++)
+            if (!isfinite(qp.z[i])) {
+                code =
+                    vt_cli_fail(VT_EXIT_DATA, cmd, "%s: query %zu: z is not finite", o.at, i + 1);
+                goto out;
+            }
+    }
     if (pts.n == 0) {
         code = vt_cli_fail(VT_EXIT_DATA, cmd, "%s: no points", o.input);
         goto out;
@@ -627,6 +725,8 @@ int vt_cmd_tetra(int argc, char **argv)
         if (n && (code = write_all(n, paths, meshes, kinds, o.format)) != VT_EXIT_OK)
             goto out;
     }
+    if (o.at && (code = interpolate(&o, &pts, &qp, dt, ids, &lat)) != VT_EXIT_OK)
+        goto out;
     if (!o.quiet)
         fprintf(stderr,
                 "voroterra tetra: %zu points, %zu sites, %zu tetrahedra, %zu hull triangles; "
@@ -639,6 +739,7 @@ out:
     vt_voronoi3_destroy(vor);
     vt_delaunay3_destroy(dt);
     vt_io_points_free(&pts);
+    vt_io_points_free(&qp);
     polys_free(&P);
     free(xyz), free(ids), free(tets), free(psite), free(pinput), free(sxyz);
     return code;

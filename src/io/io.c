@@ -221,8 +221,10 @@ void vt_io_grid_free(struct vt_grid *g)
     }
 }
 
-int vt_io_read_xyz(const char *path, struct vt_points *p, char *err, size_t errcap)
+/* `x y z` (ncol 3) or `x y z v` (ncol 4) text into p (v into p->v). */
+static int read_points(const char *path, struct vt_points *p, int ncol, char *err, size_t errcap)
 {
+    static const char *const form[2] = { "'x y z'", "'x y z value'" };
     size_t len, cap = 0, line = 0;
     char *data, *s;
     int st;
@@ -232,7 +234,7 @@ int vt_io_read_xyz(const char *path, struct vt_points *p, char *err, size_t errc
         return st;
     for (s = data; *s;) {
         char *eol = strchr(s, '\n'), *q, *end;
-        double v[3];
+        double v[4];
         int k;
         line++;
         if (eol)
@@ -243,50 +245,44 @@ int vt_io_read_xyz(const char *path, struct vt_points *p, char *err, size_t errc
             p->skipped_lines++;
             goto next;
         }
-        for (k = 0; k < 3; k++) {
+        for (k = 0; k < ncol; k++) {
             while (*q == ' ' || *q == '\t' || *q == ',')
                 q++;
             v[k] = strtod(q, &end);
             if (end == q) {
-                free(data);
-                vt_io_points_free(p);
-                return fail(err, errcap, VT_E_CORRUPT, "%s:%zu: expected 3 numbers 'x y z'", path,
-                            line);
+                st = fail(err, errcap, VT_E_CORRUPT, "%s:%zu: expected %d numbers %s", path, line,
+                          ncol, form[ncol - 3]);
+                goto fail;
             }
             q = end;
         }
         while (*q == ' ' || *q == '\t' || *q == ',' || *q == '\r')
             q++;
         if (*q && *q != '#') {
-            free(data);
-            vt_io_points_free(p);
-            return fail(err, errcap, VT_E_CORRUPT, "%s:%zu: unexpected text after 'x y z'", path,
-                        line);
+            st = fail(err, errcap, VT_E_CORRUPT, "%s:%zu: unexpected text after %s", path, line,
+                      form[ncol - 3]);
+            goto fail;
         }
-        if (!isfinite(v[0]) || !isfinite(v[1])) {
-            free(data);
-            vt_io_points_free(p);
-            return fail(err, errcap, VT_E_NONFINITE, "%s:%zu: coordinate is not finite", path,
-                        line);
+        if (!isfinite(v[0]) || !isfinite(v[1]) || (ncol == 4 && !isfinite(v[2]))) {
+            st = fail(err, errcap, VT_E_NONFINITE, "%s:%zu: coordinate is not finite", path, line);
+            goto fail;
         }
         if (p->n == cap) {
             size_t nc = cap ? 2 * cap : 4096;
-            double *nx = realloc(p->x, nc * sizeof *nx), *ny, *nz;
-            if (nx)
-                p->x = nx;
-            ny = nx ? realloc(p->y, nc * sizeof *ny) : NULL;
-            if (ny)
-                p->y = ny;
-            nz = ny ? realloc(p->z, nc * sizeof *nz) : NULL;
-            if (!nz) {
-                free(data);
-                vt_io_points_free(p);
-                return fail(err, errcap, VT_E_NOMEM, "%s: out of memory", path);
+            double **arr[4] = { &p->x, &p->y, &p->z, &p->v };
+            for (k = 0; k < ncol; k++) {
+                double *na = realloc(*arr[k], nc * sizeof *na);
+                if (!na) {
+                    st = fail(err, errcap, VT_E_NOMEM, "%s: out of memory", path);
+                    goto fail;
+                }
+                *arr[k] = na;
             }
-            p->z = nz;
             cap = nc;
         }
         p->x[p->n] = v[0], p->y[p->n] = v[1], p->z[p->n] = v[2];
+        if (ncol == 4)
+            p->v[p->n] = v[3];
         p->n++;
     next:
         if (!eol)
@@ -295,14 +291,28 @@ int vt_io_read_xyz(const char *path, struct vt_points *p, char *err, size_t errc
     }
     free(data);
     return VT_OK;
+fail:
+    free(data);
+    vt_io_points_free(p);
+    return st;
+}
+
+int vt_io_read_xyz(const char *path, struct vt_points *p, char *err, size_t errcap)
+{
+    return read_points(path, p, 3, err, errcap);
+}
+
+int vt_io_read_xyzv(const char *path, struct vt_points *p, char *err, size_t errcap)
+{
+    return read_points(path, p, 4, err, errcap);
 }
 
 void vt_io_points_free(struct vt_points *p)
 {
     if (!p)
         return;
-    free(p->x), free(p->y), free(p->z);
-    p->x = p->y = p->z = NULL;
+    free(p->x), free(p->y), free(p->z), free(p->v);
+    p->x = p->y = p->z = p->v = NULL;
     p->n = 0;
 }
 

@@ -164,6 +164,63 @@ if ls "$tmp" | grep -q 'tmp\.\|part\.'; then
     echo "FAIL: temporary files left behind"; ls "$tmp"; fails=$((fails + 1))
 fi
 
+# --at: the 3-D Sibson interpolant of a linear function is that function (linear
+# precision), inside, on hull faces and edges; outside the hull nan with a note
+python3 - "$tmp" <<'EOF'
+import random, sys
+t = sys.argv[1]
+r = random.Random(7)
+f = lambda x, y, z: 3 * x - 2 * y + 0.5 * z + 7
+pts = {(0, 0, 0), (4, 0, 0), (0, 4, 0), (4, 4, 0), (0, 0, 4), (4, 0, 4), (0, 4, 4), (4, 4, 4)}
+while len(pts) < 300:
+    pts.add((r.randrange(41) / 10, r.randrange(41) / 10, r.randrange(41) / 10))
+with open(t + '/lin.xyzv', 'w') as o:
+    o.write('# x y z value\n')
+    for p in sorted(pts):
+        o.write('%r %r %r %r\n' % (p[0], p[1], p[2], f(*p)))
+    o.write('%r %r %r %r\n' % (0.0, 0.0, 0.0, 99.0))  # a duplicate: the first value stays
+with open(t + '/q.xyz', 'w') as o:
+    for i in range(200):
+        q = [r.uniform(0.01, 3.99) for _ in range(3)]
+        if i % 4 == 1:
+            q[i % 3] = 0.0        # on a face of the cube
+        if i % 8 == 3:
+            q[0], q[1] = 4.0, 0.0  # on an edge
+        o.write('%r %r %r\n' % tuple(q))
+    o.write('5 5 5\n-1 2 2\n')
+EOF
+if "$bin" tetra "$tmp/lin.xyzv" --at "$tmp/q.xyz" -o "$tmp/lin.out" --quiet 2>"$tmp/err"; then
+    python3 - "$tmp" <<'EOF' || { echo "FAIL: tetra --at: values"; fails=$((fails + 1)); }
+import math, sys
+t = sys.argv[1]
+q = [tuple(map(float, l.split())) for l in open(t + '/q.xyz')]
+out = [tuple(map(float, l.split())) for l in open(t + '/lin.out')]
+assert len(out) == len(q), (len(out), len(q))
+worst = 0
+for a, b in zip(q, out):
+    assert a == b[:3], (a, b)
+    if a in ((5, 5, 5), (-1, 2, 2)):
+        assert math.isnan(b[3]), b
+        continue
+    worst = max(worst, abs(b[3] - (3 * a[0] - 2 * a[1] + 0.5 * a[2] + 7)))
+assert worst < 1e-9, worst
+EOF
+    grep -q "2 of 202 points lie outside the sites' hull (value nan)" "$tmp/err" ||
+        { echo "FAIL: tetra --at: no outside note"; cat "$tmp/err"; fails=$((fails + 1)); }
+else
+    echo "FAIL: tetra --at"; cat "$tmp/err"; fails=$((fails + 1))
+fi
+echo "1 1 1" >"$tmp/one.xyz"
+expect 0 '^1 1 1 [0-9]' -- tetra "$tmp/lin.xyzv" --at "$tmp/one.xyz" --quiet
+expect 2 "q.xyz:1: expected 4 numbers 'x y z value'" -- tetra "$tmp/q.xyz" --at "$tmp/q.xyz" -o "$tmp/never"
+[ -e "$tmp/never" ] && { echo "FAIL: tetra --at wrote output on failure"; fails=$((fails + 1)); }
+printf '1 2\n' >"$tmp/badq.xyz"
+expect 2 "badq.xyz:1: expected 3 numbers 'x y z'" -- tetra "$tmp/lin.xyzv" --at "$tmp/badq.xyz" -o "$tmp/never"
+[ -e "$tmp/never" ] && { echo "FAIL: tetra --at wrote output on failure"; fails=$((fails + 1)); }
+expect 1 '-o goes with --at' -- tetra "$tmp/lin.xyzv" -o "$tmp/never"
+expect 1 'only one of INPUT and --at' -- tetra - --at -
+expect 1 '-o and --tets name the same file' -- tetra "$tmp/lin.xyzv" --at "$tmp/q.xyz" -o "$tmp/a" --tets "$tmp/a"
+
 if [ "$fails" -ne 0 ]; then
     echo "tetra_test: $fails failure(s)"
     exit 1
