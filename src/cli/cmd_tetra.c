@@ -663,7 +663,9 @@ int vt_cmd_tetra(int argc, char **argv)
     }
     hull_volume = vt_voronoi3_hull_volume(vor);
     step3 = lat.step * lat.step * lat.step;
-    for (i = 0; i < nsites; i++) {
+    /* every cell (for --cells, and for the summary's volume check); interpolation
+     * alone does not need them */
+    for (i = 0; i < nsites && (o.cells || !o.at); i++) {
         struct vt_cell3 c;
         size_t f, v;
         if ((r = vt_voronoi3_cell(vor, (uint32_t)i, VT_CELL3_HULL, &c)) != VT_OK) {
@@ -727,7 +729,12 @@ int vt_cmd_tetra(int argc, char **argv)
     }
     if (o.at && (code = interpolate(&o, &pts, &qp, dt, ids, &lat)) != VT_EXIT_OK)
         goto out;
-    if (!o.quiet)
+    if (!o.quiet && !o.cells && o.at)
+        fprintf(stderr,
+                "voroterra tetra: %zu points, %zu sites, %zu tetrahedra, %zu hull triangles; "
+                "hull volume %.17g; %zu values interpolated\n",
+                pts.n, nsites, ntets, vt_delaunay3_hull_count(dt), hull_volume * step3, qp.n);
+    else if (!o.quiet)
         fprintf(stderr,
                 "voroterra tetra: %zu points, %zu sites, %zu tetrahedra, %zu hull triangles; "
                 "cell volumes %.17g of hull volume %.17g (rel. error %.2g)\n",
