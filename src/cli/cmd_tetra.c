@@ -512,6 +512,19 @@ static void polys_free(struct polys *P)
     free(P->xyz), free(P->conn), free(P->off), free(P->site), free(P->nbr), free(P->vol);
 }
 
+struct morton {
+    uint64_t key;
+    size_t i;
+};
+
+static int cmp_morton(const void *a, const void *b)
+{
+    const struct morton *x = a, *y = b;
+    if (x->key != y->key)
+        return x->key < y->key ? -1 : 1;
+    return (x->i > y->i) - (x->i < y->i);
+}
+
 /* --at: the 3-D Sibson interpolant of the input's values at every query point, written
  * as 'x y z value' lines to o->out in one piece.  A site's value is its first input
  * point's (the merge rule of the sites). */
@@ -521,8 +534,9 @@ static int interpolate(const struct topts *o, const struct vt_points *pts,
 {
     struct vt_cli_buf b;
     vt_sibson3 *sb = NULL;
-    double *vals = NULL;
-    size_t ns = vt_delaunay3_site_count(dt), i, nout = 0;
+    double *vals = NULL, *res = NULL;
+    struct morton *order = NULL;
+    size_t ns = vt_delaunay3_site_count(dt), i, j, nout = 0;
     char err[512];
     int r, code = VT_EXIT_DATA;
 
@@ -534,8 +548,31 @@ static int interpolate(const struct topts *o, const struct vt_points *pts,
     }
     for (i = pts->n; i-- > 0;) /* the first input point of each site wins */
         vals[ids[i]] = pts->v[i];
+    /* Evaluate in Morton order (the walk from one query to the next stays short; the
+     * values do not depend on the order), print in the queries' order. */
+    order = malloc((q->n ? q->n : 1) * sizeof *order);
+    res = malloc((q->n ? q->n : 1) * sizeof *res);
+    if (!order || !res) {
+        vt_cli_fail(0, cmd, "out of memory for %zu queries", q->n);
+        goto out;
+    }
     for (i = 0; i < q->n; i++) {
+        double c[3] = { (q->x[i] - lat->x0[0]) / lat->step, (q->y[i] - lat->x0[1]) / lat->step,
+                        (q->z[i] - lat->x0[2]) / lat->step };
+        uint64_t key = 0;
+        int k, bit;
+        for (k = 0; k < 3; k++) {
+            double u = fmin(fmax(c[k] / (double)VT_COORD3_MAX * 1024.0, 0.0), 1023.0);
+            uint32_t g = (uint32_t)u;
+            for (bit = 0; bit < 10; bit++)
+                key |= (uint64_t)((g >> bit) & 1u) << (3 * bit + k);
+        }
+        order[i].key = key, order[i].i = i;
+    }
+    qsort(order, q->n, sizeof *order, cmp_morton);
+    for (j = 0; j < q->n; j++) {
         double v = NAN;
+        i = order[j].i;
         r = vt_sibson3_value(sb, vals, 1, (q->x[i] - lat->x0[0]) / lat->step,
                              (q->y[i] - lat->x0[1]) / lat->step, (q->z[i] - lat->x0[2]) / lat->step,
                              &v);
@@ -545,11 +582,13 @@ static int interpolate(const struct topts *o, const struct vt_points *pts,
             vt_cli_fail(0, cmd, "%s: query %zu: %s", o->at, i + 1, vt_strerror(r));
             goto out;
         }
-        if (vt_cli_buf_printf(&b, "%.17g %.17g %.17g %.17g\n", q->x[i], q->y[i], q->z[i], v)) {
+        res[i] = v;
+    }
+    for (i = 0; i < q->n; i++)
+        if (vt_cli_buf_printf(&b, "%.17g %.17g %.17g %.17g\n", q->x[i], q->y[i], q->z[i], res[i])) {
             vt_cli_fail(0, cmd, "out of memory for the output");
             goto out;
         }
-    }
     if ((r = vt_io_write_atomic(o->out, b.p, b.len, err, sizeof err)) != VT_OK) {
         vt_cli_fail(0, cmd, "%s", err);
         goto out;
@@ -560,7 +599,7 @@ static int interpolate(const struct topts *o, const struct vt_points *pts,
     code = VT_EXIT_OK;
 out:
     vt_sibson3_destroy(sb);
-    free(vals);
+    free(vals), free(order), free(res);
     vt_cli_buf_free(&b);
     return code;
 }

@@ -40,8 +40,10 @@ struct vt_sibson3 {
     double *wt;
     size_t cap_wt;
     struct vt3__poly cell, part;
-    double *pg; /* 2-D polygons of the hull-facet case: cell, part, clip scratch */
+    double *pg; /* the neighbours' frame positions, 3 per neighbour */
     size_t cap_pg;
+    uint8_t *adj; /* [nn * nn] neighbours i, j share a conflict simplex */
+    size_t cap_adj;
 };
 
 int vt_sibson3_create(const vt_delaunay3 *dt, const struct vt_allocator *alloc, vt_sibson3 **out)
@@ -76,6 +78,7 @@ void vt_sibson3_destroy(vt_sibson3 *s)
     vt3__poly_free(&al, &s->cell);
     vt3__poly_free(&al, &s->part);
     vt__free(&al, s->pg);
+    vt__free(&al, s->adj);
     vt__free(&al, s);
 }
 
@@ -180,12 +183,20 @@ static int list_room(vt_sibson3 *s, size_t nl, size_t nb)
 }
 
 /* The natural neighbours: the distinct first `per` vertices of the region's list[0..nl)
- * (per = 4: tetrahedra; 3: hull triangles), in lattice order, into s->nn; s->wt sized. */
+ * (per = 4: tetrahedra; 3: hull triangles), in lattice order, into s->nn; s->wt sized;
+ * s->adj[i * nn + j] = 1 where neighbours i and j are vertices of one region simplex.
+ *
+ * Only those pairs can bound a stolen part: a face of i's old Voronoi cell (dual to the
+ * edge i j) that reaches into q's new cell contains a point closer to q than to i and
+ * j, hence - being convex, and bounded for q strictly inside the hull - one of its
+ * vertices is: the circumcentre of a simplex on the edge i j whose circumsphere
+ * contains q, i.e. a region simplex.  Clipping part i by the other bisectors would be
+ * a no-op, so stolen_parts skips them (k * degree clips instead of k^2). */
 static int gather_sites(vt_sibson3 *s, size_t nl, int per, size_t *nn)
 {
     const vt_delaunay3 *dt = s->dt;
     size_t i, j, m = 0;
-    int k, r;
+    int k, a, r;
     if ((r = vt__grow(&s->al, (void **)&s->nn, &s->cap_nn, (size_t)per * nl, sizeof *s->nn)) !=
         VT_OK)
         return r;
@@ -196,8 +207,30 @@ static int gather_sites(vt_sibson3 *s, size_t nl, int per, size_t *nn)
     for (i = 0, j = 0; i < m; i++)
         if (j == 0 || s->nn[i] != s->nn[j - 1])
             s->nn[j++] = s->nn[i];
-    *nn = j;
-    return vt__grow(&s->al, (void **)&s->wt, &s->cap_wt, j, sizeof *s->wt);
+    *nn = m = j;
+    if ((r = vt__grow(&s->al, (void **)&s->wt, &s->cap_wt, m, sizeof *s->wt)) != VT_OK ||
+        (r = vt__grow(&s->al, (void **)&s->adj, &s->cap_adj, m * m, sizeof *s->adj)) != VT_OK)
+        return r;
+    memset(s->adj, 0, m * m);
+    for (i = 0; i < nl; i++) {
+        size_t x[4];
+        for (k = 0; k < per; k++) { /* positions in nn: binary search in lattice order */
+            uint32_t v = dt->tet[s->list[i]].v[k];
+            size_t lo = 0, hi = m;
+            while (lo < hi) {
+                size_t mid = (lo + hi) / 2;
+                if (cmp_site(dt, s->nn[mid], v) < 0)
+                    lo = mid + 1;
+                else
+                    hi = mid;
+            }
+            x[k] = lo;
+        }
+        for (k = 0; k < per; k++)
+            for (a = 0; a < per; a++)
+                s->adj[x[k] * m + x[a]] = 1;
+    }
+    return VT_OK;
 }
 
 /* Circumcentre of (a, b, c, q) relative to the frame origin (all in frame coordinates);
@@ -246,7 +279,7 @@ static int stolen_parts(vt_sibson3 *s, const double *pos, size_t nn, size_t *n)
             return r;
         for (j = 0; j < nn && s->part.nf; j++) {
             double nv[3], kk;
-            if (j == i)
+            if (j == i || !s->adj[i * nn + j])
                 continue;
             bisector(si, pos + 3 * j, nv, &kk);
             if ((r = vt3__poly_clip(&s->al, &s->part, nv, kk, s->nn[j])) != VT_OK)
