@@ -1,7 +1,8 @@
 /*
  * bench_delaunay3.c - `vt-bench delaunay3`: the 3-D Delaunay tetrahedralisation.
  *
- *   vt-bench delaunay3 [--reps N] [--n N] [--seed S] [--case uniform|lattice|clustered]
+ *   vt-bench delaunay3 [--reps N] [--n N] [--seed S]
+ *                      [--case uniform|lattice|clustered|sibson3|sibson3-random]
  *   vt-bench delaunay3 --dump FILE [--n N] [--seed S]
  *
  * Cases (inputs are pure functions of (case, n, seed)):
@@ -12,7 +13,12 @@
  *              the same set up to a uniform scaling (same cell count);
  *   lattice    the cube lattice of round(n^(1/3))^3 points: every cube cospherical;
  *   clustered  n points in 64 Gaussian clusters.
- * Timed: vt_delaunay3_insert_batch (BRIO + Hilbert order, then insertion).  Every
+ *   sibson3    3-D Sibson interpolation: n/5 uniform sites (the uniform stream), n/50
+ *              uniform query points (doubles, the same SplitMix64 stream continued)
+ *              evaluated in Morton order, as `voroterra tetra --at` does; timed: the
+ *              evaluations only (vt_sibson3_value), count = queries;
+ *   sibson3-random  the same queries in their generation (random) order.
+ * Timed otherwise: vt_delaunay3_insert_batch (BRIO + Hilbert order, then insertion).  Every
  * repetition runs in a freshly exec'ed process (vt_bench_measure_args), so its peak RSS
  * is its own: the input array (12 bytes per point) plus the library's structures.  The
  * JSON line per case reports the median and minimum wall time and the peak RSS; each run
@@ -30,6 +36,7 @@
 
 #include "bench.h"
 #include "voroterra/delaunay3.h"
+#include "voroterra/sibson3.h"
 
 static uint64_t splitmix(uint64_t *s)
 {
@@ -98,8 +105,88 @@ static double cpu_seconds(const struct rusage *ru)
            (double)ru->ru_stime.tv_sec + 1e-6 * (double)ru->ru_stime.tv_usec;
 }
 
+struct mkey {
+    uint64_t key;
+    size_t i;
+};
+
+static int cmp_mkey(const void *a, const void *b)
+{
+    const struct mkey *x = a, *y = b;
+    return x->key != y->key ? (x->key < y->key ? -1 : 1) : (x->i > y->i) - (x->i < y->i);
+}
+
+/* The sibson3 cases (see the top): seconds for all queries, as a child's result line. */
+static int child_sibson3(const char *name, size_t n, uint64_t seed)
+{
+    size_t ns = n / 5, nq = n / 50, i, nn = 0, nout = 0;
+    int32_t *xyz = gen("uniform", &ns, seed);
+    double *q = malloc(3 * (nq ? nq : 1) * sizeof *q), *vals = malloc(ns * sizeof *vals), t0, t1;
+    struct mkey *ord = malloc((nq ? nq : 1) * sizeof *ord);
+    uint64_t s = seed ^ 0x5151u, check = 0;
+    vt_delaunay3 *dt = NULL;
+    vt_sibson3 *sb = NULL;
+    struct rusage ru;
+    int r;
+    if (!xyz || !q || !vals || !ord)
+        return 2;
+    r = vt_delaunay3_create(ns, NULL, &dt);
+    if (r == VT_OK)
+        r = vt_delaunay3_insert_batch(dt, ns, xyz, NULL, NULL);
+    if (r == VT_OK)
+        r = vt_sibson3_create(dt, NULL, &sb);
+    if (r != VT_OK)
+        return 2;
+    for (i = 0; i < vt_delaunay3_site_count(dt); i++) {
+        int32_t p[3];
+        vt_delaunay3_site(dt, (uint32_t)i, p);
+        vals[i] = 3.0 * p[0] - 2.0 * p[1] + 0.5 * p[2];
+    }
+    for (i = 0; i < nq; i++) {
+        uint64_t key = 0;
+        int k, b;
+        for (k = 0; k < 3; k++)
+            q[3 * i + (size_t)k] = 1 + (double)(splitmix(&s) >> 11) * 0x1p-53 * (VT_COORD3_MAX - 2);
+        for (k = 0; k < 3; k++) {
+            uint32_t g = (uint32_t)(q[3 * i + (size_t)k] / (VT_COORD3_MAX + 1.0) * 1024.0);
+            for (b = 0; b < 10; b++)
+                key |= (uint64_t)((g >> b) & 1u) << (3 * b + k);
+        }
+        ord[i].key = key, ord[i].i = i;
+    }
+    if (!strcmp(name, "sibson3"))
+        qsort(ord, nq, sizeof *ord, cmp_mkey);
+    t0 = vt_bench_now();
+    for (i = 0; i < nq; i++) {
+        const double *x = q + 3 * ord[i].i;
+        double v;
+        r = vt_sibson3_value(sb, vals, 1, x[0], x[1], x[2], &v);
+        if (r == VT_OK)
+            check += (uint64_t)llround(v) & 0xFFFF, nn++;
+        else if (r == VT_E_OUTSIDE)
+            nout++;
+        else
+            return 2;
+    }
+    t1 = vt_bench_now();
+    getrusage(RUSAGE_SELF, &ru);
+    fprintf(stderr,
+            "{\"bench\":\"delaunay3-run\",\"case\":\"%s\",\"sites\":%zu,\"queries\":%zu,"
+            "\"outside\":%zu,\"seconds\":%.4f,\"us_per_query\":%.2f,\"checksum\":%llu}\n",
+            name, ns, nq, nout, t1 - t0, 1e6 * (t1 - t0) / (double)(nq ? nq : 1),
+            (unsigned long long)check);
+    printf("%.9f %ld %.17g %.17g %d\n", t1 - t0, ru.ru_maxrss, 0.0, (double)nq, 0);
+    vt_sibson3_destroy(sb);
+    vt_delaunay3_destroy(dt);
+    free(xyz), free(q), free(vals), free(ord);
+    (void)nn;
+    return 0;
+}
+
 static int child(const char *name, size_t n, uint64_t seed)
 {
+    if (!strncmp(name, "sibson3", 7))
+        return child_sibson3(name, n, seed);
     vt_delaunay3 *dt = NULL;
     struct rusage ru, ru0;
     int32_t *xyz = gen(name, &n, seed);
@@ -153,7 +240,8 @@ static int dump(const char *path, size_t n, uint64_t seed)
 
 int vt_bench_delaunay3(int argc, char **argv)
 {
-    const char *cases[3] = { "uniform", "lattice", "clustered" }, *only = NULL, *dump_to = NULL;
+    const char *cases[5] = { "uniform", "lattice", "clustered", "sibson3", "sibson3-random" };
+    const char *only = NULL, *dump_to = NULL;
     unsigned long long n = 1000000, seed = 1;
     int reps = 3, a, k, rc = 0;
     if (argc == 4 && !strcmp(argv[0], "--child"))
@@ -185,10 +273,10 @@ int vt_bench_delaunay3(int argc, char **argv)
         return 1;
     }
     vt_bench_print_meta();
-    for (k = 0; k < 3; k++) {
+    for (k = 0; k < 5; k++) {
         char sn[32], ss[32];
         char *args[] = { "vt-bench", "delaunay3", "--child", (char *)cases[k], sn, ss, NULL };
-        if (only ? strcmp(only, cases[k]) != 0 : k == 2)
+        if (only ? strcmp(only, cases[k]) != 0 : k >= 2)
             continue; /* default: uniform and lattice */
         snprintf(sn, sizeof sn, "%llu", n);
         snprintf(ss, sizeof ss, "%llu", seed);
