@@ -187,6 +187,7 @@ with open(t + '/q.xyz', 'w') as o:
         if i % 8 == 3:
             q[0], q[1] = 4.0, 0.0  # on an edge
         o.write('%r %r %r\n' % tuple(q))
+    o.write('0 0 0\n')  # the merged duplicate's site: its first value (7), not 99
     o.write('5 5 5\n-1 2 2\n')
 EOF
 if "$bin" tetra "$tmp/lin.xyzv" --at "$tmp/q.xyz" -o "$tmp/lin.out" --quiet 2>"$tmp/err"; then
@@ -205,7 +206,7 @@ for a, b in zip(q, out):
     worst = max(worst, abs(b[3] - (3 * a[0] - 2 * a[1] + 0.5 * a[2] + 7)))
 assert worst < 1e-9, worst
 EOF
-    grep -q "2 of 202 points lie outside the sites' hull (value nan)" "$tmp/err" ||
+    grep -q "2 of 203 points lie outside the sites' hull (value nan)" "$tmp/err" ||
         { echo "FAIL: tetra --at: no outside note"; cat "$tmp/err"; fails=$((fails + 1)); }
 else
     echo "FAIL: tetra --at"; cat "$tmp/err"; fails=$((fails + 1))
