@@ -12,35 +12,7 @@ set -u
 bin="$1"
 datagen="$2"
 tool="$3"
-tmp="$(mktemp -d)"
-trap 'rm -rf "$tmp"' EXIT
-fails=0
-fail() {
-    echo "FAIL: $*"
-    fails=$((fails + 1))
-}
-
-# expect CODE PATTERN(stdout+stderr, grep -E) -- ARGS...
-expect() {
-    local code="$1" pat="$2"
-    shift 3
-    "$bin" "$@" >"$tmp/out" 2>"$tmp/err" </dev/null
-    local rc=$?
-    if [ "$rc" -ne "$code" ]; then
-        fail "voroterra $*: exit $rc, expected $code"
-        cat "$tmp/err"
-        return
-    fi
-    if ! cat "$tmp/out" "$tmp/err" | grep -Eq -- "$pat"; then
-        fail "voroterra $*: output does not match /$pat/"
-        cat "$tmp/out" "$tmp/err"
-        return
-    fi
-    if [ "$code" -ne 0 ] && [ "$(wc -l <"$tmp/err")" -ne 1 ]; then
-        fail "voroterra $*: not a one-line error"
-        cat "$tmp/err"
-    fi
-}
+. "$(cd "$(dirname "$0")" && pwd)/harness.sh"
 
 # no_file PATH...: none of them exists
 no_file() {
@@ -408,5 +380,4 @@ printf 'this is not an image\n' >"$tmp/text.exr"
 expect 2 'text.exr: not an OpenEXR file' -- compress "$tmp/text.exr"
 expect 2 'missing.exr: cannot open' -- compress "$tmp/missing.exr"
 
-[ "$fails" -eq 0 ] && echo "exr_test: all passed" || echo "exr_test: $fails failure(s)"
-[ "$fails" -eq 0 ]
+finish exr_test

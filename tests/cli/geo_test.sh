@@ -8,27 +8,7 @@
 set -u
 bin="$1"
 datagen="$2"
-tmp="$(mktemp -d)"
-trap 'rm -rf "$tmp"' EXIT
-fails=0
-fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
-
-# expect CODE PATTERN(stdout+stderr, grep -E) -- ARGS...
-expect() {
-    local code="$1" pat="$2"
-    shift 3
-    "$bin" "$@" >"$tmp/out" 2>"$tmp/err" </dev/null
-    local rc=$?
-    if [ "$rc" -ne "$code" ]; then
-        fail "voroterra $*: exit $rc, expected $code"; cat "$tmp/err"; return
-    fi
-    if ! cat "$tmp/out" "$tmp/err" | grep -Eq -- "$pat"; then
-        fail "voroterra $*: output does not match /$pat/"; cat "$tmp/out" "$tmp/err"; return
-    fi
-    if [ "$code" -ne 0 ] && [ "$(wc -l <"$tmp/err")" -ne 1 ]; then
-        fail "voroterra $*: not a one-line error"; cat "$tmp/err"
-    fi
-}
+. "$(cd "$(dirname "$0")" && pwd)/harness.sh"
 
 if ! "$bin" --version | grep -q geographiclib; then
     # without GeographicLib, --crs must say which library is missing
@@ -189,5 +169,4 @@ if [ -f "$topo" ]; then
     cmp -s "$tmp/tb.csv" "$tmp/tb_r.csv" || fail "topobathy: report --against differs from compress"
 fi
 
-[ "$fails" -eq 0 ] && echo "geo_test: all passed" || echo "geo_test: $fails failure(s)"
-exit $((fails > 0))
+finish geo_test

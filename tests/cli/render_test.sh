@@ -11,46 +11,26 @@ bin="$1"
 datagen="$2"
 here="$(cd "$(dirname "$0")" && pwd)"
 chk="python3 $here/png_check.py"
-tmp="$(mktemp -d)"
-trap 'rm -rf "$tmp"' EXIT
-fails=0
-bad() { echo "FAIL: $*"; fails=$((fails + 1)); }
-
-# expect CODE PATTERN(stdout+stderr, grep -E) -- ARGS...; failures print exactly one line
-expect() {
-    local code="$1" pat="$2"
-    shift 3
-    "$bin" "$@" >"$tmp/out" 2>"$tmp/err" </dev/null
-    local rc=$?
-    if [ "$rc" -ne "$code" ]; then
-        bad "voroterra $*: exit $rc, expected $code"; cat "$tmp/err"; return
-    fi
-    if ! cat "$tmp/out" "$tmp/err" | grep -Eq -- "$pat"; then
-        bad "voroterra $*: output does not match /$pat/"; cat "$tmp/out" "$tmp/err"; return
-    fi
-    if [ "$code" -ne 0 ] && [ "$(wc -l <"$tmp/err")" -ne 1 ]; then
-        bad "voroterra $*: want a one-line error, got $(wc -l <"$tmp/err") lines"
-    fi
-}
+. "$(cd "$(dirname "$0")" && pwd)/harness.sh"
 check() { # check DESCRIPTION -- png_check.py ARGS...: queued, run once at the end
     local what="$1"
     shift 2
     (IFS=$'\t'; printf '%s\n' "$what"$'\t'"$*") >>"$tmp/checks"
 }
 nothing_left() { # nothing_left DIR: no file in DIR (no output, no temporary)
-    [ -z "$(ls -A "$1")" ] || bad "files left behind in $1: $(ls -A "$1")"
+    [ -z "$(ls -A "$1")" ] || fail "files left behind in $1: $(ls -A "$1")"
 }
 
 # ---- inputs ---------------------------------------------------------------------------
 mkdir -p "$tmp/empty" # stays empty: failing commands write here
-"$datagen" plane --size 40x30 -o "$tmp/plane.f32" >/dev/null 2>&1 || bad "vt-datagen plane"
-"$datagen" caldera --size 60x50 -o "$tmp/cal.f32" >/dev/null 2>&1 || bad "vt-datagen caldera"
-"$datagen" caldera --size 40x30 --holes 0.15 -o "$tmp/holes.f32" >/dev/null 2>&1 || bad "vt-datagen holes"
-"$datagen" franke --points 800 --box 0,0,100,80 -o "$tmp/pts.xyz" >/dev/null 2>&1 || bad "vt-datagen points"
+"$datagen" plane --size 40x30 -o "$tmp/plane.f32" >/dev/null 2>&1 || fail "vt-datagen plane"
+"$datagen" caldera --size 60x50 -o "$tmp/cal.f32" >/dev/null 2>&1 || fail "vt-datagen caldera"
+"$datagen" caldera --size 40x30 --holes 0.15 -o "$tmp/holes.f32" >/dev/null 2>&1 || fail "vt-datagen holes"
+"$datagen" franke --points 800 --box 0,0,100,80 -o "$tmp/pts.xyz" >/dev/null 2>&1 || fail "vt-datagen points"
 "$bin" compress "$tmp/cal.f32" --levels 30,100 --tiles 100 -o "$tmp/cal.vtz" --quiet >/dev/null 2>&1 ||
-    bad "compress cal"
-"$bin" compress "$tmp/holes.f32" --tiles 80 -o "$tmp/holes.vtz" --quiet >/dev/null 2>&1 || bad "compress holes"
-"$bin" compress "$tmp/pts.xyz" --tiles 200 -o "$tmp/pts.vtz" --quiet >/dev/null 2>&1 || bad "compress points"
+    fail "compress cal"
+"$bin" compress "$tmp/holes.f32" --tiles 80 -o "$tmp/holes.vtz" --quiet >/dev/null 2>&1 || fail "compress holes"
+"$bin" compress "$tmp/pts.xyz" --tiles 200 -o "$tmp/pts.vtz" --quiet >/dev/null 2>&1 || fail "compress points"
 # level 0 ends at byte 318 of the 522, level 1 at 510 ('voroterra info'): cut inside level 1
 head -c 400 "$tmp/cal.vtz" >"$tmp/trunc.vtz"
 
@@ -87,33 +67,33 @@ if "$bin" --version | grep -q ' png'; then
     # and the sites' dots (brute-force nearest sites of decode --sites)
     expect 0 'level 1 \(100 tiles\) -> .*60x50 RGB' -- render "$tmp/cal.vtz" -o "$tmp/last.png"
     expect 0 'level 1 \(100 tiles\)' -- render "$tmp/cal.vtz" --level 1 -o "$tmp/l1.png"
-    cmp -s "$tmp/last.png" "$tmp/l1.png" || bad "default level is not the last one"
+    cmp -s "$tmp/last.png" "$tmp/l1.png" || fail "default level is not the last one"
     expect 0 'level 0 \(30 tiles\)' -- render "$tmp/cal.vtz" --level 0 -o "$tmp/l0.png"
     check "levels differ" -- differ "$tmp/l0.png" "$tmp/l1.png"
     for k in 0 1; do
         "$bin" decode "$tmp/cal.vtz" --level $k -o "$tmp/d$k.f32" --sites "$tmp/s$k.xyz" --quiet 2>/dev/null ||
-            bad "decode --level $k"
+            fail "decode --level $k"
         expect 0 'RGB' -- render "$tmp/cal.vtz" --level $k --tiles -o "$tmp/t$k.png"
         check "tiles of level $k" -- tiles "$tmp/l$k.png" "$tmp/t$k.png" "$tmp/s$k.xyz" 1 1
     done
     # a level renders like the decoded raster of that level rendered as an original (to
     # within the float32 rounding of the decoded file)
-    "$bin" render "$tmp/d1.f32" -o "$tmp/d1.png" --zfactor 0.5 -q 2>/dev/null || bad "render decoded f32"
-    "$bin" render "$tmp/cal.vtz" -o "$tmp/v1.png" --zfactor 0.5 -q 2>/dev/null || bad "render vtz"
+    "$bin" render "$tmp/d1.f32" -o "$tmp/d1.png" --zfactor 0.5 -q 2>/dev/null || fail "render decoded f32"
+    "$bin" render "$tmp/cal.vtz" -o "$tmp/v1.png" --zfactor 0.5 -q 2>/dev/null || fail "render vtz"
     check "level vs its decoded raster" -- close "$tmp/d1.png" "$tmp/v1.png" 1
     # every raster format compress reads renders the same samples the same
-    "$bin" decode "$tmp/cal.vtz" -o "$tmp/d1.asc" --quiet 2>/dev/null || bad "decode -o .asc"
+    "$bin" decode "$tmp/cal.vtz" -o "$tmp/d1.asc" --quiet 2>/dev/null || fail "decode -o .asc"
     expect 0 'd1.asc -> ' -- render "$tmp/d1.asc" -o "$tmp/d1a.png" --zfactor 0.5
-    cmp -s "$tmp/d1a.png" "$tmp/d1.png" || bad "render of .asc and .f32 of the same samples differ"
+    cmp -s "$tmp/d1a.png" "$tmp/d1.png" || fail "render of .asc and .f32 of the same samples differ"
     if "$bin" --version | grep -q ' exr'; then
-        "$bin" decode "$tmp/cal.vtz" -o "$tmp/d1.exr" --quiet 2>/dev/null || bad "decode -o .exr"
+        "$bin" decode "$tmp/cal.vtz" -o "$tmp/d1.exr" --quiet 2>/dev/null || fail "decode -o .exr"
         expect 0 'd1.exr -> ' -- render "$tmp/d1.exr" -o "$tmp/d1e.png" --zfactor 0.5 --channel Z
-        cmp -s "$tmp/d1e.png" "$tmp/d1.png" || bad "render of .exr and .f32 of the same samples differ"
+        cmp -s "$tmp/d1e.png" "$tmp/d1.png" || fail "render of .exr and .f32 of the same samples differ"
         expect 1 "render: .*d1.exr: no channel 'Q'" -- render "$tmp/d1.exr" --channel Q -o "$tmp/empty/x.png"
     fi
     "$bin" render "$tmp/cal.f32" -o "$tmp/o.png" 2>"$tmp/o.err" && "$bin" render "$tmp/cal.vtz" -o "$tmp/v.png" 2>"$tmp/v.err"
     [ "$(grep -o 'z-factor [0-9.e+-]*' "$tmp/o.err")" = "$(grep -o 'z-factor [0-9.e+-]*' "$tmp/v.err")" ] ||
-        bad "the original and its stream get different default z-factors"
+        fail "the original and its stream get different default z-factors"
     # --size on a grid stream; scattered streams: default raster (long side 256 for 800
     # samples), RGBA outside the hull, --tiles
     expect 0 '120x100 RGB' -- render "$tmp/cal.vtz" --size 120x100 --tiles -o "$tmp/big.png"
@@ -123,22 +103,22 @@ if "$bin" --version | grep -q ' png'; then
     expect 0 'RGBA' -- render "$tmp/pts.vtz" --tiles -o "$tmp/pt.png"
     check "scattered tiles" -- differ "$tmp/p.png" "$tmp/pt.png"
     # stdin, and stdout
-    "$bin" render - -o - -q <"$tmp/cal.vtz" >"$tmp/stdout.png" 2>/dev/null || bad "render - -o -"
-    cmp -s "$tmp/stdout.png" "$tmp/last.png" || bad "render from stdin to stdout differs"
+    "$bin" render - -o - -q <"$tmp/cal.vtz" >"$tmp/stdout.png" 2>/dev/null || fail "render - -o -"
+    cmp -s "$tmp/stdout.png" "$tmp/last.png" || fail "render from stdin to stdout differs"
 
     # deterministic bytes
     for f in plane.f32 holes.f32 cal.vtz pts.vtz; do
         "$bin" render "$tmp/$f" --color -o "$tmp/r1.png" -q 2>/dev/null
         "$bin" render "$tmp/$f" --color -o "$tmp/r2.png" -q 2>/dev/null
-        cmp -s "$tmp/r1.png" "$tmp/r2.png" || bad "render $f: bytes differ between runs"
+        cmp -s "$tmp/r1.png" "$tmp/r2.png" || fail "render $f: bytes differ between runs"
     done
     "$bin" render "$tmp/cal.vtz" --tiles -o "$tmp/r1.png" -q 2>/dev/null
-    cmp -s "$tmp/r1.png" "$tmp/t1.png" || bad "render --tiles: bytes differ between runs"
+    cmp -s "$tmp/r1.png" "$tmp/t1.png" || fail "render --tiles: bytes differ between runs"
 
     # truncated streams: the last complete level with a warning, or exit 2 for a level
     expect 0 'warning: .*rendering level 0 \(30 tiles\)' -- render "$tmp/trunc.vtz" -o "$tmp/tr.png"
     expect 2 'render: .*trunc.vtz: level 1 is not available' -- render "$tmp/trunc.vtz" --level 1 -o "$tmp/tr1.png"
-    [ ! -e "$tmp/tr1.png" ] || bad "a failed render left its output"
+    [ ! -e "$tmp/tr1.png" ] || fail "a failed render left its output"
     # errors found in the input (a build without libpng stops before reading it)
     expect 1 'render: --level 2 is out of range: .*cal.vtz has 2 levels, 0..1' -- render "$tmp/cal.vtz" --level 2 -o "$tmp/empty/x.png"
     expect 2 'render: .*missing.vtz: cannot open' -- render "$tmp/missing.vtz" -o "$tmp/empty/x.png"
@@ -150,8 +130,8 @@ fi
 
 # usage and data errors: one line, nothing written
 e="$tmp/empty"
-"$bin" render "$tmp/cal.vtz" --bogus -o "$e/x.png" 2>"$tmp/err" && bad "render --bogus succeeded"
-head -1 "$tmp/err" | grep -q "^voroterra render: unknown option '--bogus'$" || bad "render --bogus: $(head -1 "$tmp/err")"
+"$bin" render "$tmp/cal.vtz" --bogus -o "$e/x.png" 2>"$tmp/err" && fail "render --bogus succeeded"
+head -1 "$tmp/err" | grep -q "^voroterra render: unknown option '--bogus'$" || fail "render --bogus: $(head -1 "$tmp/err")"
 expect 1 'render: no output: give -o OUT.png' -- render "$tmp/cal.vtz"
 expect 1 'render: .*x.jpg: unknown output format \(want .png\)' -- render "$tmp/cal.vtz" -o "$e/x.jpg"
 expect 1 'render: --level needs a stream' -- render "$tmp/cal.f32" --level 0 -o "$e/x.png"
@@ -169,14 +149,14 @@ nothing_left "$e"
 expect 0 '^\| 100 \|' -- report "$tmp/cal.vtz" --against "$tmp/cal.f32" --plot "$tmp/rep.svg" --quiet
 cp "$tmp/out" "$tmp/rep.md"
 check "report svg" -- svg "$tmp/rep.svg" 'E₂ %=2;E∞ %=2'
-grep -q '<title>cal: error vs tiles</title>' "$tmp/rep.svg" || bad "report --plot title"
+grep -q '<title>cal: error vs tiles</title>' "$tmp/rep.svg" || fail "report --plot title"
 # the table prints 4 decimals; the plot keeps the exact values
 check "report E2 points" -- svgtable "$tmp/rep.svg" 'E₂ %' "$tmp/rep.md" 'E₂ %'
 check "report Einf points" -- svgtable "$tmp/rep.svg" 'E∞ %' "$tmp/rep.md" 'E∞ %'
 "$bin" report "$tmp/cal.vtz" --against "$tmp/cal.f32" --plot "$tmp/rep2.svg" -q >/dev/null 2>&1
-cmp -s "$tmp/rep.svg" "$tmp/rep2.svg" || bad "report --plot svg: bytes differ between runs"
+cmp -s "$tmp/rep.svg" "$tmp/rep2.svg" || fail "report --plot svg: bytes differ between runs"
 expect 0 'levels, 800 samples' -- report "$tmp/pts.vtz" --against "$tmp/pts.xyz" --plot "$tmp/repp.svg" --report "$tmp/repp.csv"
-[ -s "$tmp/repp.csv" ] && [ -s "$tmp/repp.svg" ] || bad "report --plot with --report: files missing"
+[ -s "$tmp/repp.csv" ] && [ -s "$tmp/repp.svg" ] || fail "report --plot with --report: files missing"
 expect 1 'report: --plot needs FILE.svg or FILE.png' -- report "$tmp/cal.vtz" --against "$tmp/cal.f32" --plot "$e/x.jpg"
 expect 2 'report: .*cal.f32/p.svg' -- report "$tmp/cal.vtz" --against "$tmp/cal.f32" --plot "$tmp/cal.f32/p.svg" \
     --report "$e/t.csv"
@@ -187,7 +167,7 @@ if "$bin" --version | grep -q ' png'; then
     check "report png" -- info "$tmp/rep.png" 800 500 rgb
     check "report png title text" -- text "$tmp/rep.png" 200 10 600 40
     "$bin" report "$tmp/cal.vtz" --against "$tmp/cal.f32" --plot "$tmp/rep2.png" -q >/dev/null 2>&1
-    cmp -s "$tmp/rep.png" "$tmp/rep2.png" || bad "report --plot png: bytes differ between runs"
+    cmp -s "$tmp/rep.png" "$tmp/rep2.png" || fail "report --plot png: bytes differ between runs"
 fi
 
 # ---- plot ------------------------------------------------------------------------------
@@ -224,7 +204,7 @@ expect 0 '2 series, 4 points' -- plot "$tmp/err.csv" --x tiles --y l2_pct,linf_p
 check "plot two y" -- svg "$tmp/e.svg" 'l2_pct=2;linf_pct=2'
 "$bin" plot "$tmp/rd.csv" --x bits_per_sample --y rms_pct --series codec -o "$tmp/rd4.svg" 2>/dev/null
 "$bin" plot "$tmp/rd.csv" --x bits_per_sample --y rms_pct --series codec -o "$tmp/rd5.svg" 2>/dev/null
-cmp -s "$tmp/rd4.svg" "$tmp/rd5.svg" || bad "plot svg: bytes differ between runs"
+cmp -s "$tmp/rd4.svg" "$tmp/rd5.svg" || fail "plot svg: bytes differ between runs"
 if "$bin" --version | grep -q ' png'; then
     expect 0 'rd.png: 3 series' -- plot "$tmp/rd.csv" --x bits_per_sample --y rms_pct --series codec --logx -o "$tmp/rd.png" \
         --title 'E₂ vs bits per sample' --size 640x400
@@ -232,7 +212,7 @@ if "$bin" --version | grep -q ' png'; then
     check "plot png title text" -- text "$tmp/rd.png" 150 10 490 40
     "$bin" plot "$tmp/rd.csv" --x bits_per_sample --y rms_pct --series codec --logx -o "$tmp/rd6.png" \
         --title 'E₂ vs bits per sample' --size 640x400 2>/dev/null
-    cmp -s "$tmp/rd.png" "$tmp/rd6.png" || bad "plot png: bytes differ between runs"
+    cmp -s "$tmp/rd.png" "$tmp/rd6.png" || fail "plot png: bytes differ between runs"
 fi
 # errors
 printf 'a,b\n1,2\n3\n' >"$tmp/ragged.csv"
@@ -262,8 +242,4 @@ if [ -s "$tmp/checks" ]; then
     fails=$((fails + $?))
 fi
 
-if [ "$fails" -ne 0 ]; then
-    echo "render_test: $fails failure(s)"
-    exit 1
-fi
-echo "render_test: all passed"
+finish render_test

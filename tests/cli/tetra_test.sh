@@ -5,27 +5,7 @@
 # Usage: tetra_test.sh PATH/TO/voroterra
 set -u
 bin="$1"
-tmp="$(mktemp -d)"
-trap 'rm -rf "$tmp"' EXIT
-fails=0
-
-# expect CODE PATTERN(stdout+stderr, grep -E) -- ARGS...
-expect() {
-    local code="$1" pat="$2"
-    shift 3
-    "$bin" "$@" >"$tmp/out" 2>"$tmp/err" </dev/null
-    local rc=$?
-    if [ "$rc" -ne "$code" ]; then
-        echo "FAIL: voroterra $*: exit $rc, expected $code"; cat "$tmp/err"; fails=$((fails + 1)); return
-    fi
-    if ! cat "$tmp/out" "$tmp/err" | grep -Eq -- "$pat"; then
-        echo "FAIL: voroterra $*: output does not match /$pat/"; cat "$tmp/out" "$tmp/err"
-        fails=$((fails + 1)); return
-    fi
-    if [ "$code" -ne 0 ] && [ "$(wc -l <"$tmp/err")" -ne 1 ]; then
-        echo "FAIL: voroterra $*: expected exactly one error line"; cat "$tmp/err"; fails=$((fails + 1))
-    fi
-}
+. "$(cd "$(dirname "$0")" && pwd)/harness.sh"
 
 # check_vtk KIND FILE KEY=VALUE... : parse FILE (ascii or inline base64 binary) and
 # compare the named properties (see vtk_props below)
@@ -99,7 +79,7 @@ print('ok' if not bad else ' '.join(bad))
 EOF
 )"
     if [ "$got" != "ok" ]; then
-        echo "FAIL: $2: $got"; fails=$((fails + 1))
+        fail "$2: $got"
     fi
 }
 
@@ -123,11 +103,11 @@ expect 2 'all 5 distinct points are coplanar' -- tetra "$tmp/flat.xyz"
 expect 0 '10 points, 9 sites, 12 tetrahedra, 12 hull triangles; cell volumes 8 of hull volume 8' \
     -- tetra "$tmp/cube.xyz" --tets "$tmp/c.vtu" --cells "$tmp/c.vtp"
 grep -q 'merged 1 point(s) that share a lattice position' "$tmp/err" ||
-    { echo "FAIL: merged duplicate not reported"; fails=$((fails + 1)); }
+    { fail "merged duplicate not reported"; }
 check_vtk UnstructuredGrid "$tmp/c.vtu" points=9 cells=12 negative=0
 check_vtk PolyData "$tmp/c.vtp" sites=9 volume=8 truncoct=1 polys=70 hullfaces=30
 "$bin" tetra "$tmp/cube.xyz" --tets "$tmp/b.vtu" --cells "$tmp/b.vtp" --format binary --quiet \
-    >"$tmp/out" 2>"$tmp/err" || { echo "FAIL: --format binary"; fails=$((fails + 1)); }
+    >"$tmp/out" 2>"$tmp/err" || { fail "--format binary"; }
 [ ! -s "$tmp/err" ] && [ ! -s "$tmp/out" ] || { echo "FAIL: --quiet printed"; cat "$tmp/err"; fails=$((fails + 1)); }
 check_vtk UnstructuredGrid "$tmp/b.vtu" points=9 cells=12 negative=0
 check_vtk PolyData "$tmp/b.vtp" sites=9 volume=8 truncoct=1 polys=70
@@ -140,7 +120,7 @@ if "$bin" --version | grep -q 'vtk'; then
     expect 0 '12 tetrahedra' -- tetra "$tmp/cube.xyz" --tets "$tmp/v.vtu" --cells "$tmp/v.vtp" \
         --format vtk
     grep -aq 'NumberOfCells="12"' "$tmp/v.vtu" && grep -aq '<VTKFile type="PolyData"' "$tmp/v.vtp" ||
-        { echo "FAIL: --format vtk files"; fails=$((fails + 1)); }
+        { fail "--format vtk files"; }
 else
     # (an input without duplicates: the merge note would be a second stderr line)
     printf '0 0 0\n1 0 0\n0 1 0\n0 0 1\n' >"$tmp/simplex.xyz"
@@ -159,7 +139,7 @@ check_vtk PolyData "$tmp/r.vtp" sites=400
 rm -f "$tmp/x.vtu"
 expect 2 'voroterra tetra: .*nodir/x.vtp' -- tetra "$tmp/cube.xyz" --tets "$tmp/x.vtu" \
     --cells "$tmp/nodir/x.vtp" --quiet
-[ ! -e "$tmp/x.vtu" ] || { echo "FAIL: partial output left behind"; fails=$((fails + 1)); }
+[ ! -e "$tmp/x.vtu" ] || { fail "partial output left behind"; }
 if ls "$tmp" | grep -q 'tmp\.\|part\.'; then
     echo "FAIL: temporary files left behind"; ls "$tmp"; fails=$((fails + 1))
 fi
@@ -191,7 +171,7 @@ with open(t + '/q.xyz', 'w') as o:
     o.write('5 5 5\n-1 2 2\n')
 EOF
 if "$bin" tetra "$tmp/lin.xyzv" --at "$tmp/q.xyz" -o "$tmp/lin.out" --quiet 2>"$tmp/err"; then
-    python3 - "$tmp" <<'EOF' || { echo "FAIL: tetra --at: values"; fails=$((fails + 1)); }
+    python3 - "$tmp" <<'EOF' || { fail "tetra --at: values"; }
 import math, sys
 t = sys.argv[1]
 q = [tuple(map(float, l.split())) for l in open(t + '/q.xyz')]
@@ -214,16 +194,12 @@ fi
 echo "1 1 1" >"$tmp/one.xyz"
 expect 0 '^1 1 1 [0-9]' -- tetra "$tmp/lin.xyzv" --at "$tmp/one.xyz" --quiet
 expect 2 "q.xyz:1: expected 4 numbers 'x y z value'" -- tetra "$tmp/q.xyz" --at "$tmp/q.xyz" -o "$tmp/never"
-[ -e "$tmp/never" ] && { echo "FAIL: tetra --at wrote output on failure"; fails=$((fails + 1)); }
+[ -e "$tmp/never" ] && { fail "tetra --at wrote output on failure"; }
 printf '1 2\n' >"$tmp/badq.xyz"
 expect 2 "badq.xyz:1: expected 3 numbers 'x y z'" -- tetra "$tmp/lin.xyzv" --at "$tmp/badq.xyz" -o "$tmp/never"
-[ -e "$tmp/never" ] && { echo "FAIL: tetra --at wrote output on failure"; fails=$((fails + 1)); }
+[ -e "$tmp/never" ] && { fail "tetra --at wrote output on failure"; }
 expect 1 '-o goes with --at' -- tetra "$tmp/lin.xyzv" -o "$tmp/never"
 expect 1 'only one of INPUT and --at' -- tetra - --at -
 expect 1 '-o and --tets name the same file' -- tetra "$tmp/lin.xyzv" --at "$tmp/q.xyz" -o "$tmp/a" --tets "$tmp/a"
 
-if [ "$fails" -ne 0 ]; then
-    echo "tetra_test: $fails failure(s)"
-    exit 1
-fi
-echo "tetra_test: all passed"
+finish tetra_test
