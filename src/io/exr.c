@@ -38,6 +38,21 @@ static int implausible(uint64_t packed, uint64_t unpacked)
     return unpacked > EXR_FREE_BYTES && unpacked / EXR_MAX_RATIO > packed;
 }
 
+/* After the chunk table passed: the whole file must be able to hold g's n samples
+ * (a bomb check before the allocation), then their buffer. */
+static int alloc_samples(struct vt_grid *g, size_t n, size_t len, const char *name, char *err,
+                         size_t errcap)
+{
+    if (implausible(len, (uint64_t)n * sizeof(float)))
+        return vt__io_fail(err, errcap, VT_E_CORRUPT,
+                           "%s: implausible OpenEXR file: %ux%u samples in %zu bytes", name, g->w,
+                           g->h, len);
+    if (!(g->z = malloc(n * sizeof *g->z + 1)))
+        return vt__io_fail(err, errcap, VT_E_NOMEM, "%s: out of memory for %ux%u samples", name,
+                           g->w, g->h);
+    return VT_OK;
+}
+
 /* Per-context state: the input bytes or the output buffer, and the first message. */
 struct exr_io {
     const uint8_t *src;
@@ -440,17 +455,8 @@ int vt__io_read_exr_mem(const char *name, const uint8_t *data, size_t len, const
                 goto out;
             }
         }
-        if (implausible(len, (uint64_t)n * sizeof(float))) {
-            st = vt__io_fail(err, errcap, VT_E_CORRUPT,
-                             "%s: implausible OpenEXR file: %ux%u samples in %zu bytes", name, g->w,
-                             g->h, len);
+        if ((st = alloc_samples(g, n, len, name, err, errcap)) != VT_OK)
             goto out;
-        }
-        if (!(g->z = malloc(n * sizeof *g->z + 1))) {
-            st = vt__io_fail(err, errcap, VT_E_NOMEM, "%s: out of memory for %ux%u samples", name,
-                             g->w, g->h);
-            goto out;
-        }
         for (y = dw.min.y; y <= dw.max.y; y += lpc) {
             rv = exr_read_scanline_chunk_info(ctx, 0, (int)y, &ci);
             if (rv == EXR_ERR_SUCCESS)
@@ -497,17 +503,8 @@ int vt__io_read_exr_mem(const char *name, const uint8_t *data, size_t len, const
                                      (unsigned long long)ci.unpacked_size);
                     goto out;
                 }
-        if (implausible(len, (uint64_t)n * sizeof(float))) {
-            st = vt__io_fail(err, errcap, VT_E_CORRUPT,
-                             "%s: implausible OpenEXR file: %ux%u samples in %zu bytes", name, g->w,
-                             g->h, len);
+        if ((st = alloc_samples(g, n, len, name, err, errcap)) != VT_OK)
             goto out;
-        }
-        if (!(g->z = malloc(n * sizeof *g->z + 1))) {
-            st = vt__io_fail(err, errcap, VT_E_NOMEM, "%s: out of memory for %ux%u samples", name,
-                             g->w, g->h);
-            goto out;
-        }
         for (ty = 0; ty < nty; ty++)
             for (tx = 0; tx < ntx; tx++) {
                 rv = exr_read_tile_chunk_info(ctx, 0, (int)tx, (int)ty, 0, 0, &ci);
