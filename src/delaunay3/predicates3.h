@@ -102,6 +102,15 @@ static inline int vt3__pt_eq(struct vt3__pt a, struct vt3__pt b)
  * monomial with a non-zero lift bounds its 3x3 minor; one with a zero lift is exactly
  * 0), so the value is exact - the common case on lattices, where it is often 0.
  */
+/* The filter's verdict from the computed determinant and permanent: exact below 2^52
+ * (2 = exactly zero), else its sign if clear of 8 eps perm, else 0 (undecided). */
+static inline int vt3__filter_sign(double det, double perm)
+{
+    if (perm < 0x1p52)
+        return det > 0 ? 1 : det < 0 ? -1 : 2;
+    return det > 8.0 * VT3__EPS * perm ? 1 : -det > 8.0 * VT3__EPS * perm ? -1 : 0;
+}
+
 static inline int vt3__insphere_filter(const struct vt3__pt *a, const struct vt3__pt *b,
                                        const struct vt3__pt *c, const struct vt3__pt *d,
                                        struct vt3__pt e)
@@ -127,10 +136,7 @@ static inline int vt3__insphere_filter(const struct vt3__pt *a, const struct vt3
         (la * (abz * amcd + acz * ambd + adz * ambc) +
          lb * (aaz * amcd + acz * amad + adz * amac)) +
         (lc * (aaz * ambd + abz * amad + adz * amab) + ld * (aaz * ambc + abz * amac + acz * amab));
-    double bound = 8.0 * VT3__EPS * perm;
-    if (perm < 0x1p52)
-        return det > 0 ? 1 : det < 0 ? -1 : 2;
-    return det > bound ? 1 : -det > bound ? -1 : 0;
+    return vt3__filter_sign(det, perm);
 }
 
 /*
@@ -173,18 +179,8 @@ static inline void vt3__insphere_filter2(const struct vt3__pt *const *t0,
     mbc = vt3__v2abs(mbc), mbd = vt3__v2abs(mbd), mcd = vt3__v2abs(mcd);
     perm = (la * (bz * mcd + cz * mbd + dz * mbc) + lb * (az * mcd + cz * mad + dz * mac)) +
            (lc * (az * mbd + bz * mad + dz * mab) + ld * (az * mbc + bz * mac + cz * mab));
-    out[0] = perm[0] < 0x1p52                     ? (det[0] > 0   ? 1
-                                                     : det[0] < 0 ? -1
-                                                                  : 2)
-             : det[0] > 8.0 * VT3__EPS * perm[0]  ? 1
-             : -det[0] > 8.0 * VT3__EPS * perm[0] ? -1
-                                                  : 0;
-    out[1] = perm[1] < 0x1p52                     ? (det[1] > 0   ? 1
-                                                     : det[1] < 0 ? -1
-                                                                  : 2)
-             : det[1] > 8.0 * VT3__EPS * perm[1]  ? 1
-             : -det[1] > 8.0 * VT3__EPS * perm[1] ? -1
-                                                  : 0;
+    out[0] = vt3__filter_sign(det[0], perm[0]);
+    out[1] = vt3__filter_sign(det[1], perm[1]);
 }
 #else
 static inline void vt3__insphere_filter2(const struct vt3__pt *const *t0,
