@@ -119,7 +119,7 @@ static int cmp_mkey(const void *a, const void *b)
 /* The sibson3 cases (see the top): seconds for all queries, as a child's result line. */
 static int child_sibson3(const char *name, size_t n, uint64_t seed)
 {
-    size_t ns = n / 5, nq = n / 50, i, nn = 0, nout = 0;
+    size_t ns = n / 5, nq = n / 50, i, nout = 0;
     int32_t *xyz = gen("uniform", &ns, seed);
     double *q = malloc(3 * (nq ? nq : 1) * sizeof *q), *vals = malloc(ns * sizeof *vals), t0, t1;
     struct mkey *ord = malloc((nq ? nq : 1) * sizeof *ord);
@@ -162,7 +162,7 @@ static int child_sibson3(const char *name, size_t n, uint64_t seed)
         double v;
         r = vt_sibson3_value(sb, vals, 1, x[0], x[1], x[2], &v);
         if (r == VT_OK)
-            check += (uint64_t)llround(v) & 0xFFFF, nn++;
+            check += (uint64_t)llround(v) & 0xFFFF;
         else if (r == VT_E_OUTSIDE)
             nout++;
         else
@@ -179,7 +179,6 @@ static int child_sibson3(const char *name, size_t n, uint64_t seed)
     vt_sibson3_destroy(sb);
     vt_delaunay3_destroy(dt);
     free(xyz), free(q), free(vals), free(ord);
-    (void)nn;
     return 0;
 }
 
