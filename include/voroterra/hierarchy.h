@@ -8,7 +8,10 @@
  * updates exactly what changed: the Sibson values of the samples whose natural
  * neighbours changed, the tiles of the samples whose nearest site changed, the
  * affected tiles' residuals and the priority queues.  Every stored value equals a
- * from-scratch Sibson evaluation over the current sites, bit for bit.
+ * from-scratch Sibson evaluation over the current sites: bit for bit for scattered
+ * samples; for grids, whose change sets are evaluated row by row from per-triangle
+ * and per-edge terms (the same areas grouped differently, several times faster),
+ * to rounding - within 2^-36 of (max |f| + amplitude), observed a few ulps.
  *
  * Tiles and ties: tile T_j = the samples whose nearest site is j, ties to the site
  * with the lexicographically smallest lattice position.  In a tile, the sample with
@@ -170,8 +173,10 @@ struct vt_tile {
 };
 VT_API int vt_hierarchy_tiles(const vt_hierarchy *h, struct vt_tile *out, size_t cap, size_t *n);
 
-/* Debug/test aid: recompute every value, owner and sum from scratch and compare with
- * the incremental state.  @return VT_OK or VT_E_CHECK (see vt_hierarchy_errmsg). */
+/* Debug/test aid: recompute every value (canonical Sibson, sibson.h), owner and sum
+ * from scratch and compare with the incremental state - values to the tolerance
+ * above (0 for scattered samples), everything else exactly.
+ * @return VT_OK or VT_E_CHECK (see vt_hierarchy_errmsg). */
 VT_API int vt_hierarchy_verify(vt_hierarchy *h);
 
 VT_API const char *vt_hierarchy_errmsg(const vt_hierarchy *h);

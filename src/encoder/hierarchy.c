@@ -27,6 +27,8 @@
 
 #include "common/alloc.h"
 #include "encoder/pool.h"
+#include "interp/nn_raster.h"
+#include "interp/samples_internal.h"
 
 #include <unistd.h>
 
@@ -73,6 +75,9 @@ struct vt_hierarchy {
     struct vt__pool *pool; /* Sibson evaluation, possibly on several threads */
     double *qxy, *qval;    /* scratch: positions and new values of a change set */
     size_t cap_q;
+    struct vt__nnr *nnr; /* grids: change sets evaluated by local terms (nn_raster.c) */
+    uint32_t *rks, *oks; /* scratch: a chunk of a change set split for nnr / the pool */
+    size_t cap_rks, cap_oks;
 
     double *vals;          /* per site value */
     uint32_t *site_sample; /* per site sample */
@@ -117,6 +122,9 @@ void vt_hierarchy_destroy(vt_hierarchy *h)
         return;
     al = h->al;
     vt__pool_destroy(h->pool);
+    vt__nnr_destroy(h->nnr);
+    vt__free(&al, h->rks);
+    vt__free(&al, h->oks);
     vt__free(&al, h->qxy);
     vt__free(&al, h->qval);
     vt_samples_destroy(h->S);
@@ -558,6 +566,46 @@ static int eval_samples(vt_hierarchy *h, const uint32_t *ks, size_t n,
     return VT_OK;
 }
 
+/* The new values of change set ch[0..n) of site s.  On grids the interior samples
+ * go through the local-term evaluator in chunks, the few others (hull edges, the new
+ * site's own sample) through the canonical one; a hull that grew (never in the
+ * encoder) sends everything to the canonical one. */
+static int eval_changed(vt_hierarchy *h, uint32_t s, const uint32_t *ch, size_t n)
+{
+    size_t at, j;
+    int r;
+    if (!h->nnr || n == 0)
+        return eval_samples(h, ch, n, new_value);
+    r = vt__nnr_begin(h->nnr, h->dt, h->vals, s, h->w, h->sx, h->sy, ch, n);
+    if (r == VT_E_UNSUPPORTED)
+        return eval_samples(h, ch, n, new_value);
+    if (r != VT_OK)
+        return r;
+    if ((r = grow_queries(h, n < EVAL_CHUNK ? n : EVAL_CHUNK)) != VT_OK ||
+        (r = vt__grow(&h->al, (void **)&h->rks, &h->cap_rks, n < EVAL_CHUNK ? n : EVAL_CHUNK,
+                      sizeof *h->rks)) != VT_OK ||
+        (r = vt__grow(&h->al, (void **)&h->oks, &h->cap_oks, n < EVAL_CHUNK ? n : EVAL_CHUNK,
+                      sizeof *h->oks)) != VT_OK)
+        return r;
+    for (at = 0; at < n; at += EVAL_CHUNK) {
+        size_t m = n - at < EVAL_CHUNK ? n - at : EVAL_CHUNK, nr = 0, no = 0;
+        for (j = 0; j < m; j++) {
+            uint32_t k = ch[at + j];
+            if (!h->is_site[k] && vt__samples_interior(h->S, k))
+                h->rks[nr++] = k;
+            else
+                h->oks[no++] = k;
+        }
+        if ((r = vt__nnr_eval(h->nnr, h->rks, nr, h->qval)) != VT_OK)
+            return r;
+        for (j = 0; j < nr; j++)
+            new_value(h, h->rks[j], h->qval[j]);
+        if ((r = eval_samples(h, h->oks, no, new_value)) != VT_OK)
+            return r;
+    }
+    return VT_OK;
+}
+
 static int init_common(vt_hierarchy *h)
 {
     int32_t *hull = NULL;
@@ -632,6 +680,8 @@ static int init_common(vt_hierarchy *h)
         if ((r = vt__pool_create(h->dt, nt, &h->al, &h->pool)) != VT_OK)
             goto out;
     }
+    if (h->grid && (r = vt__nnr_create(&h->al, &h->nnr)) != VT_OK)
+        goto out;
 
     /* initial approximation, tiles, maxima, heaps */
     h->total = 0;
@@ -907,7 +957,7 @@ static int step(vt_hierarchy *h, int *committed)
         h->tiles[s].count++;
     }
     /* then the new values */
-    if ((r = eval_samples(h, ch, nch, new_value)) != VT_OK)
+    if ((r = eval_changed(h, s, ch, nch)) != VT_OK)
         return r;
     if (fabs(h->e[p]) > h->site_linf)
         h->site_linf = fabs(h->e[p]);
@@ -1068,8 +1118,21 @@ int vt_hierarchy_tiles(const vt_hierarchy *h, struct vt_tile *out, size_t cap, s
     return VT_OK;
 }
 
+/* How far a stored value may be from a from-scratch canonical evaluation.  Grid
+ * change sets are evaluated by local terms (nn_raster.c), which sum the same areas
+ * grouped differently: the two agree to rounding, a few units in the last place of
+ * the heights' scale (at most 2e-6 of this bound across the test suite), far below
+ * any height resolution (float32 input: 2^-24).  Scattered samples use the canonical
+ * evaluator itself and agree bit for bit. */
+static double verify_tolerance(const vt_hierarchy *h)
+{
+    double m = fabs(h->zmin) > fabs(h->zmax) ? fabs(h->zmin) : fabs(h->zmax);
+    return h->grid ? ldexp(m + h->amp + h->quant, -36) : 0.0;
+}
+
 int vt_hierarchy_verify(vt_hierarchy *h)
 {
+    double tol;
     vt_delaunay *dt = NULL;
     vt_sibson *sb = NULL;
     __int128 total = 0, *sums = NULL;
@@ -1101,6 +1164,7 @@ int vt_hierarchy_verify(vt_hierarchy *h)
     }
     if ((r = vt_sibson_create(dt, &h->al, &sb)) != VT_OK)
         goto out;
+    tol = verify_tolerance(h);
     r = VT_E_CHECK;
     for (k = 0; k < h->n; k++) {
         int32_t x, y;
@@ -1111,7 +1175,7 @@ int vt_hierarchy_verify(vt_hierarchy *h)
         position(h, k, &x, &y);
         if (vt_sibson_value(sb, h->vals, 1, x, y, &a) != VT_OK)
             goto out;
-        if (h->f[k] - a != h->e[k]) {
+        if (!(fabs(h->f[k] - a - h->e[k]) <= tol)) {
             set_err(h, "sample %zu: stored error %.17g, from scratch %.17g", k, h->e[k],
                     h->f[k] - a);
             goto out;

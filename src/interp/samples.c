@@ -17,6 +17,7 @@
  */
 #include "delaunay/dt_internal.h"
 #include "voroterra/sibson.h"
+#include "interp/samples_internal.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -420,8 +421,14 @@ static int in_circle_fn(vt_samples *S, const vt_delaunay *dt, uint32_t site, con
     if (S->seen[k] == S->epoch)
         return VT_OK; /* already found inside an earlier created circle */
     vt_samples_position(S, k, &qx, &qy);
-    if (vt__incircle_q(dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]], qx, qy) <= 0)
+    if (S->grid) { /* a lattice point: the integer predicate, exact and cheaper */
+        struct vt__pt q;
+        q.x = (int32_t)qx, q.y = (int32_t)qy;
+        if (vt__incircle_i(dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]], q) <= 0)
+            return VT_OK;
+    } else if (vt__incircle_q(dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]], qx, qy) <= 0) {
         return VT_OK;
+    }
     if (S->cls[k] == CLS_INSIDE && (r = report(S, k)) != VT_OK)
         return r;
     return check_owner(S, dt, site, k);
@@ -586,4 +593,9 @@ int vt_samples_update(vt_samples *S, const vt_delaunay *dt, uint32_t site, const
     if (nmoved)
         *nmoved = S->nmoved;
     return VT_OK;
+}
+
+int vt__samples_interior(const vt_samples *S, size_t k)
+{
+    return S->cls[k] == CLS_INSIDE;
 }

@@ -42,7 +42,9 @@ static void check_global_errors(const char *name, vt_hierarchy *h, double quant)
     vt_sibson *sb;
     size_t ns, i, k, n = 0, nslots;
     uint32_t *ss;
-    double *vals, sum = 0, mx = 0;
+    double *vals, sum = 0, mx = 0, zlo = INFINITY, zhi = -INFINITY, tol;
+    uint32_t gw, gh;
+    int grid = vt_hierarchy_grid_size(h, &gw, &gh) != 0;
     vt_hierarchy_info(h, &info);
     vt_hierarchy_sites(h, NULL, 0, &ns);
     ss = malloc(ns * sizeof *ss);
@@ -66,13 +68,18 @@ static void check_global_errors(const char *name, vt_hierarchy *h, double quant)
             continue;
         CHECK(vt_sibson_value(sb, vals, 1, x, y, &a) == VT_OK, "%s: evaluation", name);
         sum += (z - a) * (z - a);
+        zlo = z < zlo ? z : zlo, zhi = z > zhi ? z : zhi;
         if (fabs(z - a) > mx)
             mx = fabs(z - a);
         n++;
     }
     CHECK(n == info.samples, "%s: %zu samples evaluated, %zu reported", name, n, info.samples);
-    CHECK(mx == info.linf, "%s: Einf %.17g, recomputed %.17g", name, info.linf, mx);
-    CHECK(fabs(sqrt(sum / (double)n) - info.rms) <= 1e-12 * (info.rms + 1e-300),
+    tol = ldexp((fabs(zlo) > fabs(zhi) ? fabs(zlo) : fabs(zhi)) + (zhi - zlo) + quant, -36);
+    /* grids: the encoder's values agree with the canonical ones to rounding (the
+     * documented bound, 2^-36 of max |z| + amplitude); scattered: bit for bit */
+    CHECK(grid ? fabs(mx - info.linf) <= tol : mx == info.linf, "%s: Einf %.17g, recomputed %.17g",
+          name, info.linf, mx);
+    CHECK(fabs(sqrt(sum / (double)n) - info.rms) <= (grid ? tol : 1e-12 * (info.rms + 1e-300)),
           "%s: E2 %.17g, recomputed %.17g", name, info.rms, sqrt(sum / (double)n));
     vt_sibson_destroy(sb);
     vt_delaunay_destroy(dt);

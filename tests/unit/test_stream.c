@@ -61,9 +61,22 @@ static int build(struct run *R, const struct vt_stream_geometry *geo)
     return vt_stream_encode(R->h, geo, NULL, &R->stream, &R->len, NULL);
 }
 
-static int same(double a, double b)
+/* Equal, or both NaN; within tol (grids: the encoder evaluates change sets by local
+ * terms, which agree with the decoder's canonical evaluation to rounding). */
+static int same(double a, double b, double tol)
 {
-    return (isnan(a) && isnan(b)) || a == b;
+    return (isnan(a) && isnan(b)) || a == b || fabs(a - b) <= tol;
+}
+
+/* The documented bound of hierarchy.h: 2^-36 of (max |f| + amplitude). */
+static double grid_tol(const struct run *R)
+{
+    double lo = INFINITY, hi = -INFINITY;
+    size_t k;
+    for (k = 0; k < R->n; k++)
+        if (isfinite(R->f[k]))
+            lo = R->f[k] < lo ? R->f[k] : lo, hi = R->f[k] > hi ? R->f[k] : hi;
+    return ldexp((fabs(lo) > fabs(hi) ? fabs(lo) : fabs(hi)) + (hi - lo), -36);
 }
 
 struct cbdata {
@@ -79,14 +92,16 @@ static int on_level(void *opaque, vt_decoder *d, size_t level)
     struct run *R = c->R;
     double *out = malloc(R->n * sizeof *out);
     size_t k, nout = 0;
+    double tol = c->grid ? grid_tol(R) : 0.0;
     int r = c->grid ? vt_decoder_eval_samples(d, out)
                     : vt_decoder_eval_points(d, R->n, c->xy, out, &nout);
     CHECK(r == VT_OK, "eval at level %zu: %d", level, r);
     CHECK(vt_decoder_site_count(d) == LEVELS[level], "level %zu: %zu sites", level,
           vt_decoder_site_count(d));
-    /* the decoded reconstruction gives the encoder's error, bit for bit */
+    /* the decoded reconstruction gives the encoder's error: bit for bit for points,
+     * to rounding for grids */
     for (k = 0; k < R->n; k++)
-        if (!same(R->f[k] - out[k], R->snap[level][k]) && c->bad++ < 3)
+        if (!same(R->f[k] - out[k], R->snap[level][k], tol) && c->bad++ < 3)
             fprintf(stderr, "  sample %zu: decoded error %.17g, encoder %.17g\n", k,
                     R->f[k] - out[k], R->snap[level][k]);
     CHECK(c->bad == 0, "level %zu: %zu samples differ from the encoder", level, c->bad);

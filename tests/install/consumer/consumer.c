@@ -220,10 +220,13 @@ int main(int argc, char **argv)
                 vt_decoder_levels_done(d), vt_decoder_site_count(d), nlev, info.tiles);
         goto out_free_decoder;
     }
-    /* closed loop: the decoded output has exactly the errors the encoder measured */
+    /* closed loop: the decoded output has the errors the encoder measured, to the
+     * documented rounding bound of grid encodings (hierarchy.h) */
     for (i = 0; i < (size_t)W * H; i++) {
         double e = (double)z[i] - rec[i], want = vt_hierarchy_error(h, i);
-        if (memcmp(&e, &want, sizeof e)) {
+        double tol = ldexp(fabs(info.zmin) > fabs(info.zmax) ? fabs(info.zmin) : fabs(info.zmax),
+                           -36) + ldexp(info.amplitude, -36);
+        if (!(fabs(e - want) <= tol)) {
             fprintf(stderr, "consumer: sample %zu: decoded error %.17g, encoder's %.17g\n", i, e,
                     want);
             goto out_free_decoder;

@@ -1,0 +1,448 @@
+/*
+ * nn_raster.c - Sibson values of a whole change set by local terms.
+ *
+ * The canonical evaluation (sibson.c) finds each query's cavity and walks it; after
+ * an insertion the encoder re-evaluates every sample inside the new site's
+ * circumcircles that way, ~30 times per sample on the way to 1000 tiles.  Here the
+ * same areas are regrouped so that every term belongs to one triangle or one edge of
+ * the triangulation and can be added to all the samples it concerns, row by row,
+ * without any per-sample search.
+ *
+ * Decomposition.  Let C(q) be q's conflict triangles (circumcircle strictly contains
+ * q).  The area q's new cell takes from site k is the polygon
+ *     g_first, o_1, ..., o_m, g_last
+ * (sibson.c): o_j the circumcentres of the conflict triangles around k, g the
+ * circumcentres of q with the two cavity boundary edges at k.  Consecutive vertices
+ * o_j, o_(j+1) lie on the bisector of k and the neighbour u_j they share, and so does
+ * the edge midpoint M(k, u_j); g_first, o_1 and M(k, u_0) lie on one bisector too, as
+ * do o_m, g_last, M(k, u_m), and g_last, g_first and the midpoint F of q and k lie on
+ * the bisector of q and k.  Inserting those collinear points changes no signed area;
+ * with the shoelace formula taken around k, the polygon's area splits into
+ *   - per conflict triangle t = (v0, v1, v2) and vertex k = v_i: the signed "kite"
+ *     (v_i, M(v_i, v_(i+1)), o_t, M(v_i, v_(i+2))), = (o_t - v_i) x (v_(i+2) - v_(i+1)) / 4,
+ *     independent of q;
+ *   - per cavity boundary edge a -> b (its conflict triangle on the left, the
+ *     neighbour across it not in conflict) with A = a - q, B = b - q, X = A x B > 0:
+ *     to a:  (|B|^2 A.(A - B) / 2X - X) / 4,   to b:  (|A|^2 B.(B - A) / 2X - X) / 4.
+ * So Sibson's value is N/D with D = sum of all terms (q's cell area) and N the same
+ * sum weighted by the site values.  An edge a -> b of triangle t is a boundary edge
+ * for exactly the q in disk(t) minus disk(t's neighbour), the neighbour's disk being
+ * empty for a hull edge (q is inside the hull).  Unlike Watson's formula no term ever
+ * involves an interior edge, so q on a triangulation edge - the normal case on grids
+ * - divides by nothing small.
+ *
+ * The rows.  The triangles whose circles can meet the change set are collected by a
+ * search from the new site's star (each sample's conflict set is connected, holds a
+ * star triangle and only triangles whose circle contains the sample).  On each row,
+ * a circle covers a contiguous range of columns: found in double precision with a
+ * margin far above the rounding, the few columns inside the margin decided by the
+ * exact integer incircle test.  Terms are added triangle by triangle in the order of
+ * that search, so a value is a deterministic function of the triangulation, the
+ * inserted site and the sample - not of how the rows are split.
+ */
+#include "interp/nn_raster.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common/alloc.h"
+#include "delaunay/dt_internal.h"
+
+struct ent {
+    int32_t t;
+    int32_t nb[3];    /* entry across edge i (v[i] -> v[i+1]), or -1: no circle to subtract */
+    uint32_t v[3];    /* CCW vertices */
+    double cx, cy;    /* circumcentre */
+    double r2, rad;   /* squared radius, radius */
+    double wn, wd;    /* the triangle's kites: value-weighted (relative to fref), plain */
+    int64_t rlo, rhi; /* rows the circle can touch */
+    int32_t lo, hi;   /* this row: inside columns, lo > hi when none */
+    uint32_t stamp;   /* the row lo/hi belong to */
+};
+
+struct run {
+    int64_t c0, c1; /* columns c0..c1 */
+    size_t p0;      /* position of column c0 in ks */
+};
+
+struct vt__nnr {
+    struct vt_allocator al;
+    const vt_delaunay *dt; /* set by vt__nnr_begin */
+    const double *values;
+    double fref; /* the new site's value: terms are weighted by value - fref */
+    uint32_t sx, sy, w;
+    const uint32_t *ch; /* the whole change set, for the search's filter */
+    size_t nch;
+    double bx0, by0, bx1, by1; /* its bounding box, lattice units */
+    uint32_t *tmark, *tidx; /* per triangle slot: search stamp, entry index */
+    size_t cap_t;
+    uint32_t epoch, rowstamp;
+    struct ent *e;
+    size_t ne, cap_e;
+    double *acc; /* [2n] N, D per sample */
+    size_t cap_acc;
+    struct run *runs;
+    size_t cap_runs;
+};
+
+int vt__nnr_create(const struct vt_allocator *al, struct vt__nnr **out)
+{
+    struct vt_allocator a;
+    struct vt__nnr *r;
+    vt__allocator_init(&a, al);
+    *out = NULL;
+    if (!(r = vt__alloc(&a, sizeof *r)))
+        return VT_E_NOMEM;
+    memset(r, 0, sizeof *r);
+    r->al = a;
+    *out = r;
+    return VT_OK;
+}
+
+void vt__nnr_destroy(struct vt__nnr *r)
+{
+    struct vt_allocator al;
+    if (!r)
+        return;
+    al = r->al;
+    vt__free(&al, r->tmark);
+    vt__free(&al, r->tidx);
+    vt__free(&al, r->e);
+    vt__free(&al, r->acc);
+    vt__free(&al, r->runs);
+    vt__free(&al, r);
+}
+
+/* Circumcircle of finite triangle t, and its kites.  The centre is computed relative
+ * to the smallest vertex from exact 128-bit numerators, rounded once (as sibson.c). */
+static void fill_ent(const vt_delaunay *dt, const double *values, double fref, int32_t t,
+                     uint32_t sy, struct ent *e)
+{
+    const uint32_t *v = dt->tri[t].v;
+    struct vt__pt p[3], a, b, d;
+    int64_t bx, by, ex, ey;
+    __int128 b2, e2, nx, ny, den;
+    double ox, oy;
+    int k, m = 0;
+    for (k = 0; k < 3; k++)
+        p[k] = dt->pts[v[k]], e->v[k] = v[k];
+    for (k = 1; k < 3; k++)
+        if (vt__pt_less(p[k], p[m]))
+            m = k;
+    a = p[m], b = p[(m + 1) % 3], d = p[(m + 2) % 3];
+    bx = (int64_t)b.x - a.x, by = (int64_t)b.y - a.y;
+    ex = (int64_t)d.x - a.x, ey = (int64_t)d.y - a.y;
+    if (llabs(bx) < (1 << 20) && llabs(by) < (1 << 20) && llabs(ex) < (1 << 20) &&
+        llabs(ey) < (1 << 20)) {
+        /* the same integers in 64 bits (|numerators| < 2^62), converted much faster */
+        int64_t sb = bx * bx + by * by, se = ex * ex + ey * ey;
+        ox = (double)(ey * sb - by * se) / (double)(2 * (bx * ey - by * ex));
+        oy = (double)(bx * se - ex * sb) / (double)(2 * (bx * ey - by * ex));
+    } else {
+        b2 = (__int128)bx * bx + (__int128)by * by;
+        e2 = (__int128)ex * ex + (__int128)ey * ey;
+        nx = (__int128)ey * b2 - (__int128)by * e2;
+        ny = (__int128)bx * e2 - (__int128)ex * b2;
+        den = 2 * ((__int128)bx * ey - (__int128)by * ex);
+        ox = (double)nx / (double)den;
+        oy = (double)ny / (double)den;
+    }
+    e->t = t;
+    e->cx = a.x + ox, e->cy = a.y + oy;
+    e->r2 = ox * ox + oy * oy;
+    e->rad = sqrt(e->r2);
+    e->wn = e->wd = 0;
+    for (k = 0; k < 3; k++) {
+        struct vt__pt p1 = p[(k + 1) % 3], p2 = p[(k + 2) % 3];
+        double cxk = ((double)a.x - p[k].x) + ox, cyk = ((double)a.y - p[k].y) + oy;
+        double kite = 0.25 * (cxk * ((double)p2.y - p1.y) - cyk * ((double)p2.x - p1.x));
+        e->wd += kite;
+        e->wn += (values[v[k]] - fref) * kite;
+    }
+    e->rlo = (int64_t)floor((e->cy - e->rad) / sy) - 1;
+    e->rhi = (int64_t)ceil((e->cy + e->rad) / sy) + 1;
+    e->stamp = 0;
+}
+
+static int grow_marks(struct vt__nnr *r, size_t ntri)
+{
+    size_t c1 = r->cap_t, c2 = r->cap_t;
+    int st;
+    if (ntri <= r->cap_t)
+        return VT_OK;
+    if ((st = vt__grow(&r->al, (void **)&r->tmark, &c1, ntri, sizeof *r->tmark)) != VT_OK)
+        return st;
+    memset(r->tmark + r->cap_t, 0, (c1 - r->cap_t) * sizeof *r->tmark);
+    if ((st = vt__grow(&r->al, (void **)&r->tidx, &c2, c1, sizeof *r->tidx)) != VT_OK)
+        return st;
+    r->cap_t = c1;
+    return VT_OK;
+}
+
+static int push(struct vt__nnr *r, const vt_delaunay *dt, const double *values, double fref,
+                int32_t t, uint32_t sy)
+{
+    int st;
+    if ((st = vt__grow(&r->al, (void **)&r->e, &r->cap_e, r->ne + 1, sizeof *r->e)) != VT_OK)
+        return st;
+    fill_ent(dt, values, fref, t, sy, &r->e[r->ne]);
+    r->tmark[t] = r->epoch, r->tidx[t] = (uint32_t)r->ne;
+    r->ne++;
+    return VT_OK;
+}
+
+/* Can circle e contain a sample of the change set?  Conservative (margins far above
+ * the rounding): outside the change set's box no; small sets are tested sample by
+ * sample, large ones against the star's circles (whose union holds the set). */
+static int may_contain(const struct vt__nnr *r, size_t nstar, const struct ent *e)
+{
+    double m = 1e-9 * (e->rad + fabs(e->cx) + fabs(e->cy) + 1) + 1e-9, tol;
+    size_t i;
+    if (e->cx + e->rad + m < r->bx0 || e->cx - e->rad - m > r->bx1 ||
+        e->cy + e->rad + m < r->by0 || e->cy - e->rad - m > r->by1)
+        return 0;
+    if (r->nch <= 64) {
+        tol = 1e-9 * (e->r2 + (fabs(e->cx) + fabs(e->cy) + 1) * (e->rad + 1));
+        for (i = 0; i < r->nch; i++) {
+            double dx = (double)(r->ch[i] % r->w) * r->sx - e->cx;
+            double dy = (double)(r->ch[i] / r->w) * r->sy - e->cy;
+            if (dx * dx + dy * dy < e->r2 + tol)
+                return 1;
+        }
+        return 0;
+    }
+    for (i = 0; i < nstar; i++) {
+        const struct ent *c = &r->e[i];
+        double dx = e->cx - c->cx, dy = e->cy - c->cy, sr = (e->rad + c->rad) * (1 + 1e-9) + 1;
+        if (dx * dx + dy * dy <= sr * sr)
+            return 1;
+    }
+    return 0;
+}
+
+/* The triangles whose circles can contain a sample of the change set. */
+static int collect(struct vt__nnr *r, const vt_delaunay *dt, const double *values, uint32_t s,
+                   uint32_t sy)
+{
+    double fref = values[s];
+    int32_t e0, e;
+    size_t nstar, i;
+    struct ent tmp;
+    int st;
+    r->ne = 0;
+    if (++r->epoch == 0) {
+        memset(r->tmark, 0, r->cap_t * sizeof *r->tmark);
+        r->epoch = 1;
+    }
+    e0 = e = dt->vedge[s];
+    do {
+        int32_t t = vt__tri_of(e);
+        if (!vt__tri_is_inf(dt, t) && (st = push(r, dt, values, fref, t, sy)) != VT_OK)
+            return st;
+        e = vt__he_rot_ccw(dt, e);
+    } while (e != e0);
+    nstar = r->ne;
+    for (i = 0; i < r->ne; i++) { /* breadth first; r->e grows behind i */
+        int j;
+        for (j = 0; j < 3; j++) {
+            int32_t u = vt__tri_of(dt->tri[r->e[i].t].n[j]);
+            if (r->tmark[u] == r->epoch || vt__tri_is_inf(dt, u))
+                continue;
+            fill_ent(dt, values, fref, u, sy, &tmp);
+            r->tmark[u] = r->epoch, r->tidx[u] = UINT32_MAX; /* examined */
+            if (!may_contain(r, nstar, &tmp))
+                continue;
+            if ((st = vt__grow(&r->al, (void **)&r->e, &r->cap_e, r->ne + 1, sizeof *r->e)) !=
+                VT_OK)
+                return st;
+            r->e[r->ne] = tmp;
+            r->tidx[u] = (uint32_t)r->ne++;
+        }
+    }
+    for (i = 0; i < r->ne; i++) {
+        int j;
+        for (j = 0; j < 3; j++) {
+            int32_t u = vt__tri_of(dt->tri[r->e[i].t].n[j]);
+            r->e[i].nb[j] = r->tmark[u] == r->epoch && r->tidx[u] != UINT32_MAX
+                                ? (int32_t)r->tidx[u]
+                                : -1;
+        }
+    }
+    return VT_OK;
+}
+
+/* The columns c in [cmin, cmax] whose lattice point (c sx, y) lies strictly inside
+ * e's circle: a contiguous range, lo > hi when empty.  Columns within the margin of
+ * the double-precision chord (a million times its rounding) get the exact test. */
+static void row_range(const vt_delaunay *dt, struct ent *e, int64_t y, uint32_t sx, int64_t cmin,
+                      int64_t cmax)
+{
+    double dy = (double)y - e->cy, w2 = e->r2 - dy * dy;
+    double del = 1e-9 * (e->r2 + dy * dy + (fabs(e->cy) + 1) * (fabs(dy) + 1));
+    double dc = 1e-9 * (fabs(e->cx) + fabs(e->cy) + e->rad + 1);
+    double hh, hl, fl, fr;
+    int64_t c, l, h;
+    struct vt__pt q;
+    e->lo = 1, e->hi = 0;
+    if (w2 + del < 0)
+        return;
+    hh = sqrt(w2 + del) + dc;
+    hl = w2 - del > 0 ? sqrt(w2 - del) - dc : -1;
+    fl = ceil((e->cx - hh) / sx), fr = floor((e->cx + hh) / sx);
+    if (fl > (double)cmax || fr < (double)cmin)
+        return;
+    l = fl < (double)cmin ? cmin : (int64_t)fl;
+    h = fr > (double)cmax ? cmax : (int64_t)fr;
+    q.y = (int32_t)y;
+    for (c = l; c <= h; c++) {
+        double x = (double)(c * sx);
+        if (fabs(x - e->cx) < hl)
+            break;
+        q.x = (int32_t)(c * sx);
+        if (vt__incircle_i(dt->pts[e->v[0]], dt->pts[e->v[1]], dt->pts[e->v[2]], q) > 0)
+            break;
+    }
+    if (c > h)
+        return;
+    l = c;
+    for (c = h; c > l; c--) {
+        double x = (double)(c * sx);
+        if (fabs(x - e->cx) < hl)
+            break;
+        q.x = (int32_t)(c * sx);
+        if (vt__incircle_i(dt->pts[e->v[0]], dt->pts[e->v[1]], dt->pts[e->v[2]], q) > 0)
+            break;
+    }
+    e->lo = (int32_t)l, e->hi = (int32_t)c;
+}
+
+/* Add the triangle's kites to the samples of columns lo..hi. */
+static void add_tri(double *acc, const struct run *rn, size_t nr, int64_t lo, int64_t hi, double wn,
+                    double wd)
+{
+    size_t k;
+    for (k = 0; k < nr; k++) {
+        int64_t a = lo > rn[k].c0 ? lo : rn[k].c0, b = hi < rn[k].c1 ? hi : rn[k].c1, c;
+        for (c = a; c <= b; c++) {
+            double *p = acc + 2 * (rn[k].p0 + (size_t)(c - rn[k].c0));
+            p[0] += wn, p[1] += wd;
+        }
+    }
+}
+
+/* Add boundary edge a -> b's terms to the samples of columns lo..hi on row y. */
+static void add_edge(double *acc, const struct run *rn, size_t nr, int64_t lo, int64_t hi,
+                     struct vt__pt a, struct vt__pt b, double fa, double fb, double y, uint32_t sx)
+{
+    double ay = a.y - y, by = b.y - y, abx = (double)a.x - b.x, aby = (double)a.y - b.y;
+    size_t k;
+    for (k = 0; k < nr; k++) {
+        int64_t c0 = lo > rn[k].c0 ? lo : rn[k].c0, c1 = hi < rn[k].c1 ? hi : rn[k].c1, c;
+        for (c = c0; c <= c1; c++) {
+            double x = (double)(c * sx), ax = a.x - x, bx = b.x - x;
+            double X = ax * by - ay * bx;
+            double da = ax * abx + ay * aby, db = -(bx * abx + by * aby);
+            double aa = ax * ax + ay * ay, bb = bx * bx + by * by, inv = 0.5 / X;
+            double ta = 0.25 * (bb * da * inv - X), tb = 0.25 * (aa * db * inv - X);
+            double *p = acc + 2 * (rn[k].p0 + (size_t)(c - rn[k].c0));
+            p[0] += fa * ta + fb * tb, p[1] += ta + tb;
+        }
+    }
+}
+
+/* Every term of every collected triangle on row `row`, whose samples are the runs. */
+static void do_row(struct vt__nnr *r, const vt_delaunay *dt, const double *values, double fref,
+                   int64_t row, uint32_t sx, uint32_t sy, const struct run *rn, size_t nr)
+{
+    int64_t y = row * sy, cmin = rn[0].c0, cmax = rn[nr - 1].c1;
+    uint32_t st = ++r->rowstamp;
+    size_t i;
+    if (st == 0) {
+        for (i = 0; i < r->ne; i++)
+            r->e[i].stamp = 0;
+        st = r->rowstamp = 1;
+    }
+    for (i = 0; i < r->ne; i++) {
+        struct ent *e = &r->e[i];
+        if (row < e->rlo || row > e->rhi)
+            continue;
+        row_range(dt, e, y, sx, cmin, cmax);
+        e->stamp = st;
+    }
+    for (i = 0; i < r->ne; i++) {
+        const struct ent *e = &r->e[i];
+        int j;
+        if (e->stamp != st || e->lo > e->hi)
+            continue;
+        add_tri(r->acc, rn, nr, e->lo, e->hi, e->wn, e->wd);
+        for (j = 0; j < 3; j++) {
+            uint32_t va = e->v[j], vb = e->v[(j + 1) % 3];
+            struct vt__pt pa = dt->pts[va], pb = dt->pts[vb];
+            double fa = values[va] - fref, fb = values[vb] - fref;
+            const struct ent *n = e->nb[j] >= 0 ? &r->e[e->nb[j]] : NULL;
+            if (!n || n->stamp != st || n->lo > n->hi || n->hi < e->lo || n->lo > e->hi) {
+                add_edge(r->acc, rn, nr, e->lo, e->hi, pa, pb, fa, fb, (double)y, sx);
+                continue;
+            }
+            /* disk(e) minus disk(n) on this row: the parts left and right of n's range */
+            if (e->lo < n->lo)
+                add_edge(r->acc, rn, nr, e->lo, n->lo - 1, pa, pb, fa, fb, (double)y, sx);
+            if (e->hi > n->hi)
+                add_edge(r->acc, rn, nr, n->hi + 1, e->hi, pa, pb, fa, fb, (double)y, sx);
+        }
+    }
+}
+
+int vt__nnr_begin(struct vt__nnr *r, const vt_delaunay *dt, const double *values, uint32_t s,
+                  uint32_t w, uint32_t sx, uint32_t sy, const uint32_t *ch, size_t nch)
+{
+    size_t i;
+    int st;
+    if (dt->last_kind == 2)
+        return VT_E_UNSUPPORTED; /* the hull grew: samples outside the old one changed too */
+    r->dt = dt, r->values = values, r->w = w, r->sx = sx, r->sy = sy;
+    r->fref = values[s];
+    r->ch = ch, r->nch = nch;
+    r->bx0 = r->by0 = INFINITY, r->bx1 = r->by1 = -INFINITY;
+    for (i = 0; i < nch; i++) {
+        double x = (double)(ch[i] % w) * sx, y = (double)(ch[i] / w) * sy;
+        r->bx0 = x < r->bx0 ? x : r->bx0, r->bx1 = x > r->bx1 ? x : r->bx1;
+        r->by0 = y < r->by0 ? y : r->by0, r->by1 = y > r->by1 ? y : r->by1;
+    }
+    if ((st = grow_marks(r, dt->ntri)) != VT_OK)
+        return st;
+    return collect(r, dt, values, s, sy);
+}
+
+int vt__nnr_eval(struct vt__nnr *r, const uint32_t *ks, size_t n, double *out)
+{
+    uint32_t w = r->w;
+    size_t i, j;
+    int st;
+    if (n == 0)
+        return VT_OK;
+    if ((st = vt__grow(&r->al, (void **)&r->acc, &r->cap_acc, 2 * n, sizeof *r->acc)) != VT_OK)
+        return st;
+    memset(r->acc, 0, 2 * n * sizeof *r->acc);
+    for (i = 0; i < n; i = j) {
+        int64_t row = ks[i] / w;
+        size_t nr = 0;
+        for (j = i; j < n && ks[j] / w == (uint32_t)row; j++) {
+            int64_t c = ks[j] % w;
+            if (nr > 0 && r->runs[nr - 1].c1 == c - 1) {
+                r->runs[nr - 1].c1 = c;
+                continue;
+            }
+            if ((st = vt__grow(&r->al, (void **)&r->runs, &r->cap_runs, nr + 1,
+                               sizeof *r->runs)) != VT_OK)
+                return st;
+            r->runs[nr].c0 = r->runs[nr].c1 = c, r->runs[nr].p0 = j;
+            nr++;
+        }
+        do_row(r, r->dt, r->values, r->fref, row, r->sx, r->sy, r->runs, nr);
+    }
+    for (i = 0; i < n; i++)
+        out[i] = r->fref + r->acc[2 * i] / r->acc[2 * i + 1];
+    return VT_OK;
+}

@@ -1,0 +1,47 @@
+/*
+ * nn_raster.h - Sibson values of many grid samples at once, by summing local terms
+ * of triangles and edges over the samples their circumcircles cover (internal; the
+ * encoder's change sets).  See nn_raster.c for the decomposition.
+ */
+#ifndef VT_INTERP_NN_RASTER_H
+#define VT_INTERP_NN_RASTER_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "voroterra/delaunay.h"
+#include "voroterra/status.h"
+
+struct vt__nnr;
+
+int vt__nnr_create(const struct vt_allocator *al, struct vt__nnr **out);
+void vt__nnr_destroy(struct vt__nnr *r);
+
+/*
+ * Prepare for the change set of site s, just inserted: collect the triangles whose
+ * circumcircles can contain its samples.  dt and values[site] are retained until the
+ * last vt__nnr_eval of this change set and must not change meanwhile.
+ *   w       IN  columns of the grid: sample k is (k % w, k / w) ...
+ *   sx, sy  IN  ... at lattice point (c sx, r sy).
+ *   ch      IN  [nch] retained like dt: the whole change set (samples of any class).
+ * @return VT_OK, VT_E_NOMEM, VT_E_UNSUPPORTED (the insertion grew the hull: its change
+ *         set reaches outside the old hull, use the canonical evaluator).
+ */
+int vt__nnr_begin(struct vt__nnr *r, const vt_delaunay *dt, const double *values, uint32_t s,
+                  uint32_t w, uint32_t sx, uint32_t sy, const uint32_t *ch, size_t nch);
+
+/*
+ * out[i] = Sibson value at grid sample ks[i] over values[site], i < n.
+ *   ks  IN  [n] ascending; every sample strictly inside the hull, not at a site, and
+ *           strictly inside the circumcircle of a finite triangle incident to s
+ *           (the interior part of an insertion's change set, see vt_samples_update),
+ *           in any number of calls.  Violations give wrong values, not crashes.
+ *   out OUT [n]
+ * Deterministic for a given triangulation, s and sample; equal to the canonical
+ * evaluation of sibson.c up to rounding (the same areas, grouped differently).  Not
+ * thread-safe on one handle; dt is only read.
+ * @return VT_OK, VT_E_NOMEM.
+ */
+int vt__nnr_eval(struct vt__nnr *r, const uint32_t *ks, size_t n, double *out);
+
+#endif
