@@ -16,6 +16,7 @@ add_library(voroterra
   interp/sibson.c
   interp/samples.c
   interp/sibson3.c
+  interp/disk.c
   interp/nn_raster.c
   encoder/hierarchy.c
   encoder/report.c

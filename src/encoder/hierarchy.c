@@ -39,6 +39,7 @@ struct tile {
     uint32_t count;  /* samples in the tile */
     uint32_t argmax; /* sample with the largest |error| (ties: smallest index) */
     uint32_t head;   /* first sample of the tile's list */
+    uint32_t dirty;  /* == epoch: argmax must be rescanned at the end of this step */
 };
 
 struct heap {
@@ -166,7 +167,11 @@ static void position(const vt_hierarchy *h, size_t k, int32_t *x, int32_t *y)
 /* Fixed-point squared error: exact to reproduce, so incremental sums never drift. */
 static inline int64_t qsq(const vt_hierarchy *h, double e)
 {
-    return (int64_t)llround(e * e * h->scale);
+    /* llround for 0 <= x < 2^62, inline: truncate, then round half away from zero
+     * (x - i is exact: below 2^52 by Sterbenz, above it x has at most one fraction bit) */
+    double x = e * e * h->scale;
+    int64_t i = (int64_t)x;
+    return i + (x - (double)i >= 0.5);
 }
 
 static double tile_key(const vt_hierarchy *h, int which, uint32_t s)
@@ -529,14 +534,25 @@ static void first_value(vt_hierarchy *h, uint32_t k, double a)
     h->total += qsq(h, h->e[k]);
 }
 
-/* A changed sample's new value: update its tile's and the global sum. */
+/* A changed sample's new value: update its tile's and the global sum, and its
+ * maximum - in place while the maximum can only grow or move to this sample, by a
+ * rescan at the end of the step once the maximum itself shrank. */
 static void new_value(vt_hierarchy *h, uint32_t k, double a)
 {
     uint32_t o = vt_samples_owner(h->S, k);
-    double en = h->f[k] - a;
+    struct tile *t = &h->tiles[o];
+    double en = h->f[k] - a, v = fabs(en);
     int64_t d = qsq(h, en) - qsq(h, h->e[k]);
-    h->tiles[o].sum += d;
+    t->sum += d;
     h->total += d;
+    if (t->argmax == k) {
+        if (v < fabs(h->e[k]))
+            t->dirty = h->epoch;
+    } else if (t->dirty != h->epoch && !h->is_site[k]) {
+        double bv = t->argmax == NONE ? -1 : fabs(h->e[t->argmax]);
+        if (v > bv || (v == bv && k < t->argmax))
+            t->argmax = k;
+    }
     h->e[k] = en;
 }
 
@@ -927,6 +943,8 @@ static int step(vt_hierarchy *h, int *committed)
         return r;
     if (++h->epoch == 0) {
         memset(h->affstamp, 0, h->nsites * sizeof *h->affstamp);
+        for (j = 0; j < h->nsites; j++)
+            h->tiles[j].dirty = 0;
         h->epoch = 1;
     }
     /* The affected tiles leave both heaps while their keys are still the ones the
@@ -945,10 +963,14 @@ static int step(vt_hierarchy *h, int *committed)
         heap_remove(h, 0, h->aff[j]);
         heap_remove(h, 1, h->aff[j]);
     }
-    /* tile moves first, with the errors the samples had */
+    /* tile moves first, with the errors the samples had; the new tile is scanned
+     * at the end, and so is every tile that loses its maximum */
+    h->tiles[s].dirty = h->epoch;
     for (j = 0; j < nmv; j++) {
         uint32_t k = mv[j], o = pv[j];
         int64_t c = qsq(h, h->e[k]);
+        if (h->tiles[o].argmax == k)
+            h->tiles[o].dirty = h->epoch;
         list_unlink(h, o, k);
         h->tiles[o].sum -= c;
         h->tiles[o].count--;
@@ -962,7 +984,8 @@ static int step(vt_hierarchy *h, int *committed)
     if (fabs(h->e[p]) > h->site_linf)
         h->site_linf = fabs(h->e[p]);
     for (j = 0; j < h->naff; j++) {
-        rescan_max(h, h->aff[j]);
+        if (h->tiles[h->aff[j]].dirty == h->epoch)
+            rescan_max(h, h->aff[j]);
         heap_fix(h, 0, h->aff[j]);
         heap_fix(h, 1, h->aff[j]);
     }

@@ -48,16 +48,16 @@
 
 #include "common/alloc.h"
 #include "delaunay/dt_internal.h"
+#include "interp/disk.h"
 
 struct ent {
     int32_t t;
-    int32_t nb[3];    /* entry across edge i (v[i] -> v[i+1]), or -1: no circle to subtract */
-    uint32_t v[3];    /* CCW vertices */
-    double cx, cy;    /* circumcentre */
-    double r2, rad;   /* squared radius, radius */
+    int32_t nb[3]; /* entry across edge i (v[i] -> v[i+1]), or -1: no circle to subtract */
+    uint32_t v[3]; /* CCW vertices */
+    struct vt__disk d;
     double wn, wd;    /* the triangle's kites: value-weighted (relative to fref), plain */
     int64_t rlo, rhi; /* rows the circle can touch */
-    int32_t lo, hi;   /* this row: inside columns, lo > hi when none */
+    int64_t lo, hi;   /* this row: inside columns, lo > hi when none */
     uint32_t stamp;   /* the row lo/hi belong to */
 };
 
@@ -75,12 +75,13 @@ struct vt__nnr {
     const uint32_t *ch; /* the whole change set, for the search's filter */
     size_t nch;
     double bx0, by0, bx1, by1; /* its bounding box, lattice units */
-    uint32_t *tmark, *tidx; /* per triangle slot: search stamp, entry index */
+    uint32_t *tmark, *tidx;    /* per triangle slot: search stamp, entry index */
     size_t cap_t;
     uint32_t epoch, rowstamp;
     struct ent *e;
     size_t ne, cap_e;
-    double *acc; /* [2n] N, D per sample */
+    double *acc; /* N[nacc] then D[nacc], per sample of the current call */
+    size_t nacc;
     size_t cap_acc;
     struct run *runs;
     size_t cap_runs;
@@ -114,54 +115,24 @@ void vt__nnr_destroy(struct vt__nnr *r)
     vt__free(&al, r);
 }
 
-/* Circumcircle of finite triangle t, and its kites.  The centre is computed relative
- * to the smallest vertex from exact 128-bit numerators, rounded once (as sibson.c). */
+/* Circumdisk of finite triangle t (disk.h), its kites and rows. */
 static void fill_ent(const vt_delaunay *dt, const double *values, double fref, int32_t t,
                      uint32_t sy, struct ent *e)
 {
     const uint32_t *v = dt->tri[t].v;
-    struct vt__pt p[3], a, b, d;
-    int64_t bx, by, ex, ey;
-    __int128 b2, e2, nx, ny, den;
-    double ox, oy;
-    int k, m = 0;
-    for (k = 0; k < 3; k++)
-        p[k] = dt->pts[v[k]], e->v[k] = v[k];
-    for (k = 1; k < 3; k++)
-        if (vt__pt_less(p[k], p[m]))
-            m = k;
-    a = p[m], b = p[(m + 1) % 3], d = p[(m + 2) % 3];
-    bx = (int64_t)b.x - a.x, by = (int64_t)b.y - a.y;
-    ex = (int64_t)d.x - a.x, ey = (int64_t)d.y - a.y;
-    if (llabs(bx) < (1 << 20) && llabs(by) < (1 << 20) && llabs(ex) < (1 << 20) &&
-        llabs(ey) < (1 << 20)) {
-        /* the same integers in 64 bits (|numerators| < 2^62), converted much faster */
-        int64_t sb = bx * bx + by * by, se = ex * ex + ey * ey;
-        ox = (double)(ey * sb - by * se) / (double)(2 * (bx * ey - by * ex));
-        oy = (double)(bx * se - ex * sb) / (double)(2 * (bx * ey - by * ex));
-    } else {
-        b2 = (__int128)bx * bx + (__int128)by * by;
-        e2 = (__int128)ex * ex + (__int128)ey * ey;
-        nx = (__int128)ey * b2 - (__int128)by * e2;
-        ny = (__int128)bx * e2 - (__int128)ex * b2;
-        den = 2 * ((__int128)bx * ey - (__int128)by * ex);
-        ox = (double)nx / (double)den;
-        oy = (double)ny / (double)den;
-    }
+    int k;
+    vt__disk_init(&e->d, dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]]);
     e->t = t;
-    e->cx = a.x + ox, e->cy = a.y + oy;
-    e->r2 = ox * ox + oy * oy;
-    e->rad = sqrt(e->r2);
     e->wn = e->wd = 0;
     for (k = 0; k < 3; k++) {
-        struct vt__pt p1 = p[(k + 1) % 3], p2 = p[(k + 2) % 3];
-        double cxk = ((double)a.x - p[k].x) + ox, cyk = ((double)a.y - p[k].y) + oy;
+        struct vt__pt pk = e->d.v[k], p1 = e->d.v[(k + 1) % 3], p2 = e->d.v[(k + 2) % 3];
+        double cxk = ((double)e->d.a.x - pk.x) + e->d.ox, cyk = ((double)e->d.a.y - pk.y) + e->d.oy;
         double kite = 0.25 * (cxk * ((double)p2.y - p1.y) - cyk * ((double)p2.x - p1.x));
+        e->v[k] = v[k];
         e->wd += kite;
         e->wn += (values[v[k]] - fref) * kite;
     }
-    e->rlo = (int64_t)floor((e->cy - e->rad) / sy) - 1;
-    e->rhi = (int64_t)ceil((e->cy + e->rad) / sy) + 1;
+    vt__disk_rows(&e->d, sy, &e->rlo, &e->rhi);
     e->stamp = 0;
 }
 
@@ -197,24 +168,25 @@ static int push(struct vt__nnr *r, const vt_delaunay *dt, const double *values, 
  * sample, large ones against the star's circles (whose union holds the set). */
 static int may_contain(const struct vt__nnr *r, size_t nstar, const struct ent *e)
 {
-    double m = 1e-9 * (e->rad + fabs(e->cx) + fabs(e->cy) + 1) + 1e-9, tol;
+    double m = 1e-9 * (e->d.rad + fabs(e->d.cx) + fabs(e->d.cy) + 1) + 1e-9, tol;
     size_t i;
-    if (e->cx + e->rad + m < r->bx0 || e->cx - e->rad - m > r->bx1 ||
-        e->cy + e->rad + m < r->by0 || e->cy - e->rad - m > r->by1)
+    if (e->d.cx + e->d.rad + m < r->bx0 || e->d.cx - e->d.rad - m > r->bx1 ||
+        e->d.cy + e->d.rad + m < r->by0 || e->d.cy - e->d.rad - m > r->by1)
         return 0;
     if (r->nch <= 64) {
-        tol = 1e-9 * (e->r2 + (fabs(e->cx) + fabs(e->cy) + 1) * (e->rad + 1));
+        tol = 1e-9 * (e->d.r2 + (fabs(e->d.cx) + fabs(e->d.cy) + 1) * (e->d.rad + 1));
         for (i = 0; i < r->nch; i++) {
-            double dx = (double)(r->ch[i] % r->w) * r->sx - e->cx;
-            double dy = (double)(r->ch[i] / r->w) * r->sy - e->cy;
-            if (dx * dx + dy * dy < e->r2 + tol)
+            double dx = (double)(r->ch[i] % r->w) * r->sx - e->d.cx;
+            double dy = (double)(r->ch[i] / r->w) * r->sy - e->d.cy;
+            if (dx * dx + dy * dy < e->d.r2 + tol)
                 return 1;
         }
         return 0;
     }
     for (i = 0; i < nstar; i++) {
         const struct ent *c = &r->e[i];
-        double dx = e->cx - c->cx, dy = e->cy - c->cy, sr = (e->rad + c->rad) * (1 + 1e-9) + 1;
+        double dx = e->d.cx - c->d.cx, dy = e->d.cy - c->d.cy,
+               sr = (e->d.rad + c->d.rad) * (1 + 1e-9) + 1;
         if (dx * dx + dy * dy <= sr * sr)
             return 1;
     }
@@ -264,89 +236,46 @@ static int collect(struct vt__nnr *r, const vt_delaunay *dt, const double *value
         int j;
         for (j = 0; j < 3; j++) {
             int32_t u = vt__tri_of(dt->tri[r->e[i].t].n[j]);
-            r->e[i].nb[j] = r->tmark[u] == r->epoch && r->tidx[u] != UINT32_MAX
-                                ? (int32_t)r->tidx[u]
-                                : -1;
+            r->e[i].nb[j] =
+                r->tmark[u] == r->epoch && r->tidx[u] != UINT32_MAX ? (int32_t)r->tidx[u] : -1;
         }
     }
     return VT_OK;
 }
 
-/* The columns c in [cmin, cmax] whose lattice point (c sx, y) lies strictly inside
- * e's circle: a contiguous range, lo > hi when empty.  Columns within the margin of
- * the double-precision chord (a million times its rounding) get the exact test. */
-static void row_range(const vt_delaunay *dt, struct ent *e, int64_t y, uint32_t sx, int64_t cmin,
-                      int64_t cmax)
-{
-    double dy = (double)y - e->cy, w2 = e->r2 - dy * dy;
-    double del = 1e-9 * (e->r2 + dy * dy + (fabs(e->cy) + 1) * (fabs(dy) + 1));
-    double dc = 1e-9 * (fabs(e->cx) + fabs(e->cy) + e->rad + 1);
-    double hh, hl, fl, fr;
-    int64_t c, l, h;
-    struct vt__pt q;
-    e->lo = 1, e->hi = 0;
-    if (w2 + del < 0)
-        return;
-    hh = sqrt(w2 + del) + dc;
-    hl = w2 - del > 0 ? sqrt(w2 - del) - dc : -1;
-    fl = ceil((e->cx - hh) / sx), fr = floor((e->cx + hh) / sx);
-    if (fl > (double)cmax || fr < (double)cmin)
-        return;
-    l = fl < (double)cmin ? cmin : (int64_t)fl;
-    h = fr > (double)cmax ? cmax : (int64_t)fr;
-    q.y = (int32_t)y;
-    for (c = l; c <= h; c++) {
-        double x = (double)(c * sx);
-        if (fabs(x - e->cx) < hl)
-            break;
-        q.x = (int32_t)(c * sx);
-        if (vt__incircle_i(dt->pts[e->v[0]], dt->pts[e->v[1]], dt->pts[e->v[2]], q) > 0)
-            break;
-    }
-    if (c > h)
-        return;
-    l = c;
-    for (c = h; c > l; c--) {
-        double x = (double)(c * sx);
-        if (fabs(x - e->cx) < hl)
-            break;
-        q.x = (int32_t)(c * sx);
-        if (vt__incircle_i(dt->pts[e->v[0]], dt->pts[e->v[1]], dt->pts[e->v[2]], q) > 0)
-            break;
-    }
-    e->lo = (int32_t)l, e->hi = (int32_t)c;
-}
-
-/* Add the triangle's kites to the samples of columns lo..hi. */
-static void add_tri(double *acc, const struct run *rn, size_t nr, int64_t lo, int64_t hi, double wn,
-                    double wd)
+/* Add the triangle's kites to the samples of columns lo..hi.  acc holds N[n] then
+ * D[n] (two planes: unit strides, so the loops vectorise). */
+static void add_tri(double *restrict nacc, double *restrict dacc, const struct run *rn, size_t nr,
+                    int64_t lo, int64_t hi, double wn, double wd)
 {
     size_t k;
     for (k = 0; k < nr; k++) {
-        int64_t a = lo > rn[k].c0 ? lo : rn[k].c0, b = hi < rn[k].c1 ? hi : rn[k].c1, c;
-        for (c = a; c <= b; c++) {
-            double *p = acc + 2 * (rn[k].p0 + (size_t)(c - rn[k].c0));
-            p[0] += wn, p[1] += wd;
-        }
+        int64_t a = lo > rn[k].c0 ? lo : rn[k].c0, b = hi < rn[k].c1 ? hi : rn[k].c1, i;
+        double *pn = nacc + rn[k].p0 + (a - rn[k].c0), *pd = dacc + rn[k].p0 + (a - rn[k].c0);
+        for (i = 0; i <= b - a; i++)
+            pn[i] += wn, pd[i] += wd;
     }
 }
 
 /* Add boundary edge a -> b's terms to the samples of columns lo..hi on row y. */
-static void add_edge(double *acc, const struct run *rn, size_t nr, int64_t lo, int64_t hi,
-                     struct vt__pt a, struct vt__pt b, double fa, double fb, double y, uint32_t sx)
+static void add_edge(double *restrict nacc, double *restrict dacc, const struct run *rn, size_t nr,
+                     int64_t lo, int64_t hi, struct vt__pt a, struct vt__pt b, double fa, double fb,
+                     double y, uint32_t sx)
 {
     double ay = a.y - y, by = b.y - y, abx = (double)a.x - b.x, aby = (double)a.y - b.y;
     size_t k;
     for (k = 0; k < nr; k++) {
-        int64_t c0 = lo > rn[k].c0 ? lo : rn[k].c0, c1 = hi < rn[k].c1 ? hi : rn[k].c1, c;
-        for (c = c0; c <= c1; c++) {
-            double x = (double)(c * sx), ax = a.x - x, bx = b.x - x;
+        int64_t c0 = lo > rn[k].c0 ? lo : rn[k].c0, c1 = hi < rn[k].c1 ? hi : rn[k].c1, i;
+        double *pn = nacc + rn[k].p0 + (c0 - rn[k].c0), *pd = dacc + rn[k].p0 + (c0 - rn[k].c0);
+        double ax0 = a.x - (double)(c0 * sx), bx0 = b.x - (double)(c0 * sx), step = sx;
+        for (i = 0; i <= c1 - c0; i++) {
+            /* a.x - x and b.x - x for x = (c0 + i) sx: integers, exact either way */
+            double ax = ax0 - (double)i * step, bx = bx0 - (double)i * step;
             double X = ax * by - ay * bx;
             double da = ax * abx + ay * aby, db = -(bx * abx + by * aby);
             double aa = ax * ax + ay * ay, bb = bx * bx + by * by, inv = 0.5 / X;
             double ta = 0.25 * (bb * da * inv - X), tb = 0.25 * (aa * db * inv - X);
-            double *p = acc + 2 * (rn[k].p0 + (size_t)(c - rn[k].c0));
-            p[0] += fa * ta + fb * tb, p[1] += ta + tb;
+            pn[i] += fa * ta + fb * tb, pd[i] += ta + tb;
         }
     }
 }
@@ -367,7 +296,7 @@ static void do_row(struct vt__nnr *r, const vt_delaunay *dt, const double *value
         struct ent *e = &r->e[i];
         if (row < e->rlo || row > e->rhi)
             continue;
-        row_range(dt, e, y, sx, cmin, cmax);
+        vt__disk_cols(&e->d, y, sx, cmin, cmax, &e->lo, &e->hi);
         e->stamp = st;
     }
     for (i = 0; i < r->ne; i++) {
@@ -375,21 +304,24 @@ static void do_row(struct vt__nnr *r, const vt_delaunay *dt, const double *value
         int j;
         if (e->stamp != st || e->lo > e->hi)
             continue;
-        add_tri(r->acc, rn, nr, e->lo, e->hi, e->wn, e->wd);
+        add_tri(r->acc, r->acc + r->nacc, rn, nr, e->lo, e->hi, e->wn, e->wd);
         for (j = 0; j < 3; j++) {
             uint32_t va = e->v[j], vb = e->v[(j + 1) % 3];
             struct vt__pt pa = dt->pts[va], pb = dt->pts[vb];
             double fa = values[va] - fref, fb = values[vb] - fref;
             const struct ent *n = e->nb[j] >= 0 ? &r->e[e->nb[j]] : NULL;
             if (!n || n->stamp != st || n->lo > n->hi || n->hi < e->lo || n->lo > e->hi) {
-                add_edge(r->acc, rn, nr, e->lo, e->hi, pa, pb, fa, fb, (double)y, sx);
+                add_edge(r->acc, r->acc + r->nacc, rn, nr, e->lo, e->hi, pa, pb, fa, fb, (double)y,
+                         sx);
                 continue;
             }
             /* disk(e) minus disk(n) on this row: the parts left and right of n's range */
             if (e->lo < n->lo)
-                add_edge(r->acc, rn, nr, e->lo, n->lo - 1, pa, pb, fa, fb, (double)y, sx);
+                add_edge(r->acc, r->acc + r->nacc, rn, nr, e->lo, n->lo - 1, pa, pb, fa, fb,
+                         (double)y, sx);
             if (e->hi > n->hi)
-                add_edge(r->acc, rn, nr, n->hi + 1, e->hi, pa, pb, fa, fb, (double)y, sx);
+                add_edge(r->acc, r->acc + r->nacc, rn, nr, n->hi + 1, e->hi, pa, pb, fa, fb,
+                         (double)y, sx);
         }
     }
 }
@@ -425,6 +357,7 @@ int vt__nnr_eval(struct vt__nnr *r, const uint32_t *ks, size_t n, double *out)
     if ((st = vt__grow(&r->al, (void **)&r->acc, &r->cap_acc, 2 * n, sizeof *r->acc)) != VT_OK)
         return st;
     memset(r->acc, 0, 2 * n * sizeof *r->acc);
+    r->nacc = n;
     for (i = 0; i < n; i = j) {
         int64_t row = ks[i] / w;
         size_t nr = 0;
@@ -434,8 +367,8 @@ int vt__nnr_eval(struct vt__nnr *r, const uint32_t *ks, size_t n, double *out)
                 r->runs[nr - 1].c1 = c;
                 continue;
             }
-            if ((st = vt__grow(&r->al, (void **)&r->runs, &r->cap_runs, nr + 1,
-                               sizeof *r->runs)) != VT_OK)
+            if ((st = vt__grow(&r->al, (void **)&r->runs, &r->cap_runs, nr + 1, sizeof *r->runs)) !=
+                VT_OK)
                 return st;
             r->runs[nr].c0 = r->runs[nr].c1 = c, r->runs[nr].p0 = j;
             nr++;
@@ -443,6 +376,6 @@ int vt__nnr_eval(struct vt__nnr *r, const uint32_t *ks, size_t n, double *out)
         do_row(r, r->dt, r->values, r->fref, row, r->sx, r->sy, r->runs, nr);
     }
     for (i = 0; i < n; i++)
-        out[i] = r->fref + r->acc[2 * i] / r->acc[2 * i + 1];
+        out[i] = r->fref + r->acc[i] / r->acc[n + i];
     return VT_OK;
 }

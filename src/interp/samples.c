@@ -17,6 +17,7 @@
  */
 #include "delaunay/dt_internal.h"
 #include "voroterra/sibson.h"
+#include "interp/disk.h"
 #include "interp/samples_internal.h"
 
 #include <math.h>
@@ -407,7 +408,9 @@ static int visit_box(vt_samples *S, const vt_delaunay *dt, uint32_t site, const 
 }
 
 /* (a) strictly inside the circumcircle of created triangle v: the new site is a
- * natural neighbour, so an interior sample's value changes; any sample's owner may. */
+ * natural neighbour, so an interior sample's value changes; any sample's owner may.
+ * Scattered samples are tested one by one (in_circle_fn), grids row by row
+ * (grid_disk). */
 static int check_owner(vt_samples *S, const vt_delaunay *dt, uint32_t site, uint32_t k)
 {
     return owner_check(S, dt, site, k, 1);
@@ -421,17 +424,36 @@ static int in_circle_fn(vt_samples *S, const vt_delaunay *dt, uint32_t site, con
     if (S->seen[k] == S->epoch)
         return VT_OK; /* already found inside an earlier created circle */
     vt_samples_position(S, k, &qx, &qy);
-    if (S->grid) { /* a lattice point: the integer predicate, exact and cheaper */
-        struct vt__pt q;
-        q.x = (int32_t)qx, q.y = (int32_t)qy;
-        if (vt__incircle_i(dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]], q) <= 0)
-            return VT_OK;
-    } else if (vt__incircle_q(dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]], qx, qy) <= 0) {
+    if (vt__incircle_q(dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]], qx, qy) <= 0)
         return VT_OK;
-    }
     if (S->cls[k] == CLS_INSIDE && (r = report(S, k)) != VT_OK)
         return r;
     return check_owner(S, dt, site, k);
+}
+
+/* (a) for grids, row by row: the columns strictly inside the circle come exact from
+ * disk.h, so no sample needs its own incircle test. */
+static int grid_disk(vt_samples *S, const vt_delaunay *dt, uint32_t site, const uint32_t v[3])
+{
+    struct vt__disk d;
+    int64_t r0, r1, row, lo, hi, c;
+    int r;
+    vt__disk_init(&d, dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]]);
+    vt__disk_rows(&d, S->sy, &r0, &r1);
+    r0 = r0 < 0 ? 0 : r0, r1 = r1 > (int64_t)S->h - 1 ? (int64_t)S->h - 1 : r1;
+    for (row = r0; row <= r1; row++) {
+        vt__disk_cols(&d, row * S->sy, S->sx, 0, (int64_t)S->w - 1, &lo, &hi);
+        for (c = lo; c <= hi; c++) {
+            uint32_t k = (uint32_t)(row * S->w + c);
+            if (!is_valid(S, k) || S->seen[k] == S->epoch)
+                continue;
+            if (S->cls[k] == CLS_INSIDE && (r = report(S, k)) != VT_OK)
+                return r;
+            if ((r = check_owner(S, dt, site, k)) != VT_OK)
+                return r;
+        }
+    }
+    return VT_OK;
 }
 
 /* (b) on the open segment v[0]-v[1] of a created hull edge: the 1-D value changes. */
@@ -558,9 +580,14 @@ int vt_samples_update(vt_samples *S, const vt_delaunay *dt, uint32_t site, const
     do {
         const uint32_t *v = dt->tri[vt__tri_of(e)].v;
         if (v[0] != VT__INF && v[1] != VT__INF && v[2] != VT__INF) {
-            circle_box(dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]], box);
-            if ((r = visit_box(S, dt, site, v, box, in_circle_fn)) != VT_OK)
-                return r;
+            if (S->grid) {
+                if ((r = grid_disk(S, dt, site, v)) != VT_OK)
+                    return r;
+            } else {
+                circle_box(dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]], box);
+                if ((r = visit_box(S, dt, site, v, box, in_circle_fn)) != VT_OK)
+                    return r;
+            }
         } else {
             /* a created hull edge: the finite edge of this infinite triangle */
             int j = v[0] == VT__INF ? 0 : v[1] == VT__INF ? 1 : 2;
