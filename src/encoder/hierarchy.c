@@ -182,9 +182,10 @@ static double tile_key(const vt_hierarchy *h, int which, uint32_t s)
          * it counts in the reported errors but not in the selection, which could not
          * reduce it.  The mean stays over all the tile's samples, as in the paper. */
         __int128 sum = t->sum - (h->quant > 0 ? qsq(h, h->e[h->site_sample[s]]) : 0);
-        return h->prm.select == VT_SELECT_L2SUM ? (double)sum
-               : t->count                       ? (double)sum / (double)t->count
-                                                : 0.0;
+        /* the same rounding either way; the 64-bit conversion is a single instruction,
+         * the 128-bit one a library call, and heap sifts ask for many keys */
+        double ds = (sum >> 63) == 0 ? (double)(int64_t)sum : (double)sum;
+        return h->prm.select == VT_SELECT_L2SUM ? ds : t->count ? ds / (double)t->count : 0.0;
     }
     return t->argmax == NONE ? 0.0 : fabs(h->e[t->argmax]);
 }
@@ -582,12 +583,26 @@ static int eval_samples(vt_hierarchy *h, const uint32_t *ks, size_t n,
     return VT_OK;
 }
 
+/* A chunk of interior grid samples for the local-term evaluator's workers. */
+struct nnr_batch {
+    vt_hierarchy *h;
+};
+
+static int nnr_range(void *ctx, unsigned worker, size_t begin, size_t end)
+{
+    struct nnr_batch *b = ctx;
+    return vt__nnr_eval(b->h->nnr, worker, b->h->rks + begin, end - begin, b->h->qval + begin);
+}
+
+#define NNR_MIN_PER_THREAD 512 /* samples below which a helper is not worth waking */
+
 /* The new values of change set ch[0..n) of site s.  On grids the interior samples
  * go through the local-term evaluator in chunks, the few others (hull edges, the new
  * site's own sample) through the canonical one; a hull that grew (never in the
  * encoder) sends everything to the canonical one. */
 static int eval_changed(vt_hierarchy *h, uint32_t s, const uint32_t *ch, size_t n)
 {
+    struct nnr_batch b;
     size_t at, j;
     int r;
     if (!h->nnr || n == 0)
@@ -612,7 +627,8 @@ static int eval_changed(vt_hierarchy *h, uint32_t s, const uint32_t *ch, size_t 
             else
                 h->oks[no++] = k;
         }
-        if ((r = vt__nnr_eval(h->nnr, h->rks, nr, h->qval)) != VT_OK)
+        b.h = h;
+        if ((r = vt__pool_run(h->pool, nr, NNR_MIN_PER_THREAD, nnr_range, &b)) != VT_OK)
             return r;
         for (j = 0; j < nr; j++)
             new_value(h, h->rks[j], h->qval[j]);
@@ -696,7 +712,7 @@ static int init_common(vt_hierarchy *h)
         if ((r = vt__pool_create(h->dt, nt, &h->al, &h->pool)) != VT_OK)
             goto out;
     }
-    if (h->grid && (r = vt__nnr_create(&h->al, &h->nnr)) != VT_OK)
+    if (h->grid && (r = vt__nnr_create(&h->al, vt__pool_threads(h->pool), &h->nnr)) != VT_OK)
         goto out;
 
     /* initial approximation, tiles, maxima, heaps */
@@ -1249,8 +1265,8 @@ int vt_hierarchy_verify(vt_hierarchy *h)
         }
     }
     for (k = 0; k < 2; k++)
-        for (i = 1; i < h->hp[k].n; i++)
-            if (above(h, (int)k, h->hp[k].a[i], h->hp[k].a[(i - 1) / 2])) {
+        for (i = 0; i < h->hp[k].n; i++)
+            if (i > 0 && above(h, (int)k, h->hp[k].a[i], h->hp[k].a[(i - 1) / 2])) {
                 set_err(h, "heap %zu out of order", k);
                 goto out;
             }

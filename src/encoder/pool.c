@@ -21,10 +21,17 @@
 #define MIN_PER_THREAD 256 /* queries below which a helper is not worth waking */
 
 struct job {
-    const double *values, *xy;
-    double *out;
+    vt__pool_fn fn;
+    void *ctx;
     size_t begin, end;
     int status;
+};
+
+/* The Sibson batch of vt__pool_eval as a range function. */
+struct sibson_batch {
+    struct vt__pool *p;
+    const double *values, *xy;
+    double *out;
 };
 
 struct vt__pool;
@@ -49,11 +56,18 @@ struct vt__pool {
     int quit;
 };
 
-static int run_job(vt_sibson *sb, struct job *j)
+static int run_job(struct job *j, unsigned worker)
 {
+    return j->fn(j->ctx, worker, j->begin, j->end);
+}
+
+static int sibson_range(void *ctx, unsigned worker, size_t begin, size_t end)
+{
+    struct sibson_batch *b = ctx;
+    vt_sibson *sb = b->p->sb[worker];
     size_t i;
-    for (i = j->begin; i < j->end; i++) {
-        int r = vt_sibson_value(sb, j->values, 1, j->xy[2 * i], j->xy[2 * i + 1], &j->out[i]);
+    for (i = begin; i < end; i++) {
+        int r = vt_sibson_value(sb, b->values, 1, b->xy[2 * i], b->xy[2 * i + 1], &b->out[i]);
         if (r != VT_OK)
             return r;
     }
@@ -79,7 +93,7 @@ static void *helper_main(void *arg)
         pthread_mutex_unlock(&p->mu);
         if (!take)
             continue;
-        p->jobs[h->k].status = run_job(p->sb[h->k], &p->jobs[h->k]);
+        p->jobs[h->k].status = run_job(&p->jobs[h->k], h->k);
         pthread_mutex_lock(&p->mu);
         if (--p->pending == 0)
             pthread_cond_signal(&p->done);
@@ -148,17 +162,22 @@ int vt__pool_create(const vt_delaunay *dt, unsigned nthreads, const struct vt_al
     return VT_OK;
 }
 
-int vt__pool_eval(struct vt__pool *p, const double *values, size_t n, const double *xy, double *out)
+unsigned vt__pool_threads(const struct vt__pool *p)
+{
+    return 1 + p->nstarted;
+}
+
+int vt__pool_run(struct vt__pool *p, size_t n, size_t min_per_thread, vt__pool_fn fn, void *ctx)
 {
     unsigned use = 1 + p->nstarted, k;
     size_t chunk;
     int r = VT_OK;
-    while (use > 1 && n / use < MIN_PER_THREAD)
+    while (use > 1 && n / use < min_per_thread)
         use--;
     chunk = (n + use - 1) / use;
     for (k = 0; k < use; k++) {
         struct job *j = &p->jobs[k];
-        j->values = values, j->xy = xy, j->out = out;
+        j->fn = fn, j->ctx = ctx;
         j->begin = k * chunk < n ? k * chunk : n;
         j->end = (k + 1) * chunk < n ? (k + 1) * chunk : n;
         j->status = VT_OK;
@@ -171,7 +190,7 @@ int vt__pool_eval(struct vt__pool *p, const double *values, size_t n, const doub
         pthread_cond_broadcast(&p->go);
         pthread_mutex_unlock(&p->mu);
     }
-    r = run_job(p->sb[0], &p->jobs[0]);
+    r = run_job(&p->jobs[0], 0);
     if (use > 1) {
         pthread_mutex_lock(&p->mu);
         while (p->pending)
@@ -181,4 +200,11 @@ int vt__pool_eval(struct vt__pool *p, const double *values, size_t n, const doub
             r = p->jobs[k].status;
     }
     return r;
+}
+
+int vt__pool_eval(struct vt__pool *p, const double *values, size_t n, const double *xy, double *out)
+{
+    struct sibson_batch b;
+    b.p = p, b.values = values, b.xy = xy, b.out = out;
+    return vt__pool_run(p, n, MIN_PER_THREAD, sibson_range, &b);
 }

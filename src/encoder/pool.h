@@ -21,4 +21,14 @@ void vt__pool_destroy(struct vt__pool *p);
 int vt__pool_eval(struct vt__pool *p, const double *values, size_t n, const double *xy,
                   double *out);
 
+/* Threads of the pool, the caller's included (workers are numbered 0 .. that - 1). */
+unsigned vt__pool_threads(const struct vt__pool *p);
+
+/* Split [0, n) into one contiguous range per thread (fewer when a range would hold
+ * less than min_per_thread) and call fn(ctx, worker, begin, end) on each, the
+ * caller's thread taking worker 0 and the first range.  fn must not depend on the
+ * split for its results.  Returns the first failing status. */
+typedef int (*vt__pool_fn)(void *ctx, unsigned worker, size_t begin, size_t end);
+int vt__pool_run(struct vt__pool *p, size_t n, size_t min_per_thread, vt__pool_fn fn, void *ctx);
+
 #endif

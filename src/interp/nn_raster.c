@@ -57,8 +57,13 @@ struct ent {
     struct vt__disk d;
     double wn, wd;    /* the triangle's kites: value-weighted (relative to fref), plain */
     int64_t rlo, rhi; /* rows the circle can touch */
-    int64_t lo, hi;   /* this row: inside columns, lo > hi when none */
-    uint32_t stamp;   /* the row lo/hi belong to */
+    double xlo, xhi;  /* lattice x it can touch (padded far beyond rounding) */
+};
+
+/* One entry's columns on the row a worker is at. */
+struct rowcols {
+    int64_t lo, hi; /* inside columns, lo > hi when none */
+    uint32_t stamp; /* the row they belong to */
 };
 
 struct run {
@@ -77,17 +82,22 @@ struct vt__nnr {
     double bx0, by0, bx1, by1; /* its bounding box, lattice units */
     uint32_t *tmark, *tidx;    /* per triangle slot: search stamp, entry index */
     size_t cap_t;
-    uint32_t epoch, rowstamp;
-    struct ent *e;
+    uint32_t epoch;
+    struct ent *e; /* read only once collected: the workers share it */
     size_t ne, cap_e;
-    double *acc; /* N[nacc] then D[nacc], per sample of the current call */
-    size_t nacc;
-    size_t cap_acc;
-    struct run *runs;
-    size_t cap_runs;
+    unsigned nwork;
+    struct work {
+        struct rowcols *rc; /* [ne] */
+        size_t cap_rc;
+        uint32_t rowstamp;
+        double *acc; /* N[nacc] then D[nacc], per sample of the current call */
+        size_t nacc, cap_acc;
+        struct run *runs;
+        size_t cap_runs;
+    } wk[VT__NNR_MAX_WORKERS];
 };
 
-int vt__nnr_create(const struct vt_allocator *al, struct vt__nnr **out)
+int vt__nnr_create(const struct vt_allocator *al, unsigned nworkers, struct vt__nnr **out)
 {
     struct vt_allocator a;
     struct vt__nnr *r;
@@ -97,6 +107,7 @@ int vt__nnr_create(const struct vt_allocator *al, struct vt__nnr **out)
         return VT_E_NOMEM;
     memset(r, 0, sizeof *r);
     r->al = a;
+    r->nwork = nworkers < 1 ? 1 : nworkers > VT__NNR_MAX_WORKERS ? VT__NNR_MAX_WORKERS : nworkers;
     *out = r;
     return VT_OK;
 }
@@ -104,14 +115,18 @@ int vt__nnr_create(const struct vt_allocator *al, struct vt__nnr **out)
 void vt__nnr_destroy(struct vt__nnr *r)
 {
     struct vt_allocator al;
+    unsigned k;
     if (!r)
         return;
     al = r->al;
     vt__free(&al, r->tmark);
     vt__free(&al, r->tidx);
     vt__free(&al, r->e);
-    vt__free(&al, r->acc);
-    vt__free(&al, r->runs);
+    for (k = 0; k < VT__NNR_MAX_WORKERS; k++) {
+        vt__free(&al, r->wk[k].rc);
+        vt__free(&al, r->wk[k].acc);
+        vt__free(&al, r->wk[k].runs);
+    }
     vt__free(&al, r);
 }
 
@@ -133,7 +148,8 @@ static void fill_ent(const vt_delaunay *dt, const double *values, double fref, i
         e->wn += (values[v[k]] - fref) * kite;
     }
     vt__disk_rows(&e->d, sy, &e->rlo, &e->rhi);
-    e->stamp = 0;
+    e->xlo = e->d.cx - e->d.rad * (1 + 1e-9) - 1;
+    e->xhi = e->d.cx + e->d.rad * (1 + 1e-9) + 1;
 }
 
 static int grow_marks(struct vt__nnr *r, size_t ntri)
@@ -281,47 +297,49 @@ static void add_edge(double *restrict nacc, double *restrict dacc, const struct 
 }
 
 /* Every term of every collected triangle on row `row`, whose samples are the runs. */
-static void do_row(struct vt__nnr *r, const vt_delaunay *dt, const double *values, double fref,
-                   int64_t row, uint32_t sx, uint32_t sy, const struct run *rn, size_t nr)
+static void do_row(const struct vt__nnr *r, struct work *wk, int64_t row, const struct run *rn,
+                   size_t nr)
 {
-    int64_t y = row * sy, cmin = rn[0].c0, cmax = rn[nr - 1].c1;
-    uint32_t st = ++r->rowstamp;
+    const vt_delaunay *dt = r->dt;
+    int64_t y = row * r->sy, cmin = rn[0].c0, cmax = rn[nr - 1].c1;
+    double xmin = (double)(cmin * r->sx), xmax = (double)(cmax * r->sx);
+    double *nacc = wk->acc, *dacc = wk->acc + wk->nacc;
+    uint32_t st = ++wk->rowstamp, sx = r->sx;
+    struct rowcols *rc = wk->rc;
     size_t i;
     if (st == 0) {
         for (i = 0; i < r->ne; i++)
-            r->e[i].stamp = 0;
-        st = r->rowstamp = 1;
-    }
-    for (i = 0; i < r->ne; i++) {
-        struct ent *e = &r->e[i];
-        if (row < e->rlo || row > e->rhi)
-            continue;
-        vt__disk_cols(&e->d, y, sx, cmin, cmax, &e->lo, &e->hi);
-        e->stamp = st;
+            rc[i].stamp = 0;
+        st = wk->rowstamp = 1;
     }
     for (i = 0; i < r->ne; i++) {
         const struct ent *e = &r->e[i];
-        int j;
-        if (e->stamp != st || e->lo > e->hi)
+        if (row < e->rlo || row > e->rhi || e->xhi < xmin || e->xlo > xmax)
             continue;
-        add_tri(r->acc, r->acc + r->nacc, rn, nr, e->lo, e->hi, e->wn, e->wd);
+        vt__disk_cols(&e->d, y, sx, cmin, cmax, &rc[i].lo, &rc[i].hi);
+        rc[i].stamp = st;
+    }
+    for (i = 0; i < r->ne; i++) {
+        const struct ent *e = &r->e[i];
+        int64_t lo = rc[i].lo, hi = rc[i].hi;
+        int j;
+        if (rc[i].stamp != st || lo > hi)
+            continue;
+        add_tri(nacc, dacc, rn, nr, lo, hi, e->wn, e->wd);
         for (j = 0; j < 3; j++) {
             uint32_t va = e->v[j], vb = e->v[(j + 1) % 3];
             struct vt__pt pa = dt->pts[va], pb = dt->pts[vb];
-            double fa = values[va] - fref, fb = values[vb] - fref;
-            const struct ent *n = e->nb[j] >= 0 ? &r->e[e->nb[j]] : NULL;
-            if (!n || n->stamp != st || n->lo > n->hi || n->hi < e->lo || n->lo > e->hi) {
-                add_edge(r->acc, r->acc + r->nacc, rn, nr, e->lo, e->hi, pa, pb, fa, fb, (double)y,
-                         sx);
+            double fa = r->values[va] - r->fref, fb = r->values[vb] - r->fref;
+            const struct rowcols *n = e->nb[j] >= 0 ? &rc[e->nb[j]] : NULL;
+            if (!n || n->stamp != st || n->lo > n->hi || n->hi < lo || n->lo > hi) {
+                add_edge(nacc, dacc, rn, nr, lo, hi, pa, pb, fa, fb, (double)y, sx);
                 continue;
             }
             /* disk(e) minus disk(n) on this row: the parts left and right of n's range */
-            if (e->lo < n->lo)
-                add_edge(r->acc, r->acc + r->nacc, rn, nr, e->lo, n->lo - 1, pa, pb, fa, fb,
-                         (double)y, sx);
-            if (e->hi > n->hi)
-                add_edge(r->acc, r->acc + r->nacc, rn, nr, n->hi + 1, e->hi, pa, pb, fa, fb,
-                         (double)y, sx);
+            if (lo < n->lo)
+                add_edge(nacc, dacc, rn, nr, lo, n->lo - 1, pa, pb, fa, fb, (double)y, sx);
+            if (hi > n->hi)
+                add_edge(nacc, dacc, rn, nr, n->hi + 1, hi, pa, pb, fa, fb, (double)y, sx);
         }
     }
 }
@@ -330,6 +348,7 @@ int vt__nnr_begin(struct vt__nnr *r, const vt_delaunay *dt, const double *values
                   uint32_t w, uint32_t sx, uint32_t sy, const uint32_t *ch, size_t nch)
 {
     size_t i;
+    unsigned k;
     int st;
     if (dt->last_kind == 2)
         return VT_E_UNSUPPORTED; /* the hull grew: samples outside the old one changed too */
@@ -342,40 +361,49 @@ int vt__nnr_begin(struct vt__nnr *r, const vt_delaunay *dt, const double *values
         r->bx0 = x < r->bx0 ? x : r->bx0, r->bx1 = x > r->bx1 ? x : r->bx1;
         r->by0 = y < r->by0 ? y : r->by0, r->by1 = y > r->by1 ? y : r->by1;
     }
-    if ((st = grow_marks(r, dt->ntri)) != VT_OK)
+    if ((st = grow_marks(r, dt->ntri)) != VT_OK || (st = collect(r, dt, values, s, sy)) != VT_OK)
         return st;
-    return collect(r, dt, values, s, sy);
+    for (k = 0; k < r->nwork; k++) {
+        struct work *wk = &r->wk[k];
+        if ((st = vt__grow(&r->al, (void **)&wk->rc, &wk->cap_rc, r->ne, sizeof *wk->rc)) != VT_OK)
+            return st;
+        for (i = 0; i < r->ne; i++)
+            wk->rc[i].stamp = 0;
+        wk->rowstamp = 0;
+    }
+    return VT_OK;
 }
 
-int vt__nnr_eval(struct vt__nnr *r, const uint32_t *ks, size_t n, double *out)
+int vt__nnr_eval(struct vt__nnr *r, unsigned worker, const uint32_t *ks, size_t n, double *out)
 {
+    struct work *wk = &r->wk[worker];
     uint32_t w = r->w;
     size_t i, j;
     int st;
     if (n == 0)
         return VT_OK;
-    if ((st = vt__grow(&r->al, (void **)&r->acc, &r->cap_acc, 2 * n, sizeof *r->acc)) != VT_OK)
+    if ((st = vt__grow(&r->al, (void **)&wk->acc, &wk->cap_acc, 2 * n, sizeof *wk->acc)) != VT_OK)
         return st;
-    memset(r->acc, 0, 2 * n * sizeof *r->acc);
-    r->nacc = n;
+    memset(wk->acc, 0, 2 * n * sizeof *wk->acc);
+    wk->nacc = n;
     for (i = 0; i < n; i = j) {
         int64_t row = ks[i] / w;
         size_t nr = 0;
         for (j = i; j < n && ks[j] / w == (uint32_t)row; j++) {
             int64_t c = ks[j] % w;
-            if (nr > 0 && r->runs[nr - 1].c1 == c - 1) {
-                r->runs[nr - 1].c1 = c;
+            if (nr > 0 && wk->runs[nr - 1].c1 == c - 1) {
+                wk->runs[nr - 1].c1 = c;
                 continue;
             }
-            if ((st = vt__grow(&r->al, (void **)&r->runs, &r->cap_runs, nr + 1, sizeof *r->runs)) !=
-                VT_OK)
+            if ((st = vt__grow(&r->al, (void **)&wk->runs, &wk->cap_runs, nr + 1,
+                               sizeof *wk->runs)) != VT_OK)
                 return st;
-            r->runs[nr].c0 = r->runs[nr].c1 = c, r->runs[nr].p0 = j;
+            wk->runs[nr].c0 = wk->runs[nr].c1 = c, wk->runs[nr].p0 = j;
             nr++;
         }
-        do_row(r, r->dt, r->values, r->fref, row, r->sx, r->sy, r->runs, nr);
+        do_row(r, wk, row, wk->runs, nr);
     }
     for (i = 0; i < n; i++)
-        out[i] = r->fref + r->acc[i] / r->acc[n + i];
+        out[i] = r->fref + wk->acc[i] / wk->acc[n + i];
     return VT_OK;
 }

@@ -14,7 +14,10 @@
 
 struct vt__nnr;
 
-int vt__nnr_create(const struct vt_allocator *al, struct vt__nnr **out);
+#define VT__NNR_MAX_WORKERS 16
+
+/* An evaluator with scratch for nworkers concurrent vt__nnr_eval calls (1..16). */
+int vt__nnr_create(const struct vt_allocator *al, unsigned nworkers, struct vt__nnr **out);
 void vt__nnr_destroy(struct vt__nnr *r);
 
 /*
@@ -37,11 +40,13 @@ int vt__nnr_begin(struct vt__nnr *r, const vt_delaunay *dt, const double *values
  *           (the interior part of an insertion's change set, see vt_samples_update),
  *           in any number of calls.  Violations give wrong values, not crashes.
  *   out OUT [n]
- * Deterministic for a given triangulation, s and sample; equal to the canonical
- * evaluation of sibson.c up to rounding (the same areas, grouped differently).  Not
- * thread-safe on one handle; dt is only read.
+ *   worker  IN  < nworkers: calls with different workers may run concurrently (they
+ *               share the collected triangles read-only, each has its own scratch).
+ * Deterministic for a given triangulation, s and sample - whatever the split into
+ * calls; equal to the canonical evaluation of sibson.c up to rounding (the same areas,
+ * grouped differently).  dt is only read.
  * @return VT_OK, VT_E_NOMEM.
  */
-int vt__nnr_eval(struct vt__nnr *r, const uint32_t *ks, size_t n, double *out);
+int vt__nnr_eval(struct vt__nnr *r, unsigned worker, const uint32_t *ks, size_t n, double *out);
 
 #endif
