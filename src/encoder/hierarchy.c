@@ -73,6 +73,8 @@ struct vt_hierarchy {
 
     vt_delaunay *dt;
     vt_samples *S;
+    const uint32_t *own; /* S's owner and class arrays (samples_internal.h) */
+    const uint8_t *cls;
     struct vt__pool *pool; /* Sibson evaluation, possibly on several threads */
     double *qxy, *qval;    /* scratch: positions and new values of a change set */
     size_t cap_q;
@@ -527,7 +529,7 @@ static int grow_queries(vt_hierarchy *h, size_t n)
 /* A sample's first value: link it into its tile. */
 static void first_value(vt_hierarchy *h, uint32_t k, double a)
 {
-    uint32_t o = vt_samples_owner(h->S, k);
+    uint32_t o = h->own[k];
     h->e[k] = h->f[k] - a;
     list_link(h, o, k);
     h->tiles[o].count++;
@@ -540,7 +542,7 @@ static void first_value(vt_hierarchy *h, uint32_t k, double a)
  * rescan at the end of the step once the maximum itself shrank. */
 static void new_value(vt_hierarchy *h, uint32_t k, double a)
 {
-    uint32_t o = vt_samples_owner(h->S, k);
+    uint32_t o = h->own[k];
     struct tile *t = &h->tiles[o];
     double en = h->f[k] - a, v = fabs(en);
     int64_t d = qsq(h, en) - qsq(h, h->e[k]);
@@ -622,7 +624,7 @@ static int eval_changed(vt_hierarchy *h, uint32_t s, const uint32_t *ch, size_t 
         size_t m = n - at < EVAL_CHUNK ? n - at : EVAL_CHUNK, nr = 0, no = 0;
         for (j = 0; j < m; j++) {
             uint32_t k = ch[at + j];
-            if (!h->is_site[k] && vt__samples_interior(h->S, k))
+            if (!h->is_site[k] && h->cls[k] == VT__CLS_INSIDE)
                 h->rks[nr++] = k;
             else
                 h->oks[no++] = k;
@@ -703,6 +705,7 @@ static int init_common(vt_hierarchy *h)
     }
     if (r != VT_OK)
         goto out;
+    h->own = vt__samples_owners(h->S), h->cls = vt__samples_classes(h->S);
     {
         unsigned nt = h->prm.threads;
         if (nt == 0) {
@@ -973,7 +976,7 @@ static int step(vt_hierarchy *h, int *committed)
         if ((r = affect(h, pv[j])) != VT_OK)
             return r;
     for (j = 0; j < nch; j++)
-        if ((r = affect(h, vt_samples_owner(h->S, ch[j]))) != VT_OK)
+        if ((r = affect(h, h->own[ch[j]])) != VT_OK)
             return r;
     for (j = 0; j < h->naff; j++) {
         heap_remove(h, 0, h->aff[j]);

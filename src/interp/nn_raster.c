@@ -50,6 +50,15 @@
 #include "delaunay/dt_internal.h"
 #include "interp/disk.h"
 
+/* The two innermost loops are compiled twice, for AVX2 (4 lanes) and the baseline
+ * (SSE2, 2 lanes), and picked at load time.  Same IEEE operations in the same order
+ * (no FMA: -ffp-contract=off and no "fma" target), so the same bits either way. */
+#if defined(__x86_64__) && defined(__GNUC__) && defined(__linux__)
+#define VT__VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define VT__VECTOR_CLONES
+#endif
+
 struct ent {
     int32_t t;
     int32_t nb[3]; /* entry across edge i (v[i] -> v[i+1]), or -1: no circle to subtract */
@@ -261,7 +270,7 @@ static int collect(struct vt__nnr *r, const vt_delaunay *dt, const double *value
 
 /* Add the triangle's kites to the samples of columns lo..hi.  acc holds N[n] then
  * D[n] (two planes: unit strides, so the loops vectorise). */
-static void add_tri(double *restrict nacc, double *restrict dacc, const struct run *rn, size_t nr,
+VT__VECTOR_CLONES static void add_tri(double *restrict nacc, double *restrict dacc, const struct run *rn, size_t nr,
                     int64_t lo, int64_t hi, double wn, double wd)
 {
     size_t k;
@@ -274,7 +283,7 @@ static void add_tri(double *restrict nacc, double *restrict dacc, const struct r
 }
 
 /* Add boundary edge a -> b's terms to the samples of columns lo..hi on row y. */
-static void add_edge(double *restrict nacc, double *restrict dacc, const struct run *rn, size_t nr,
+VT__VECTOR_CLONES static void add_edge(double *restrict nacc, double *restrict dacc, const struct run *rn, size_t nr,
                      int64_t lo, int64_t hi, struct vt__pt a, struct vt__pt b, double fa, double fb,
                      double y, uint32_t sx)
 {

@@ -42,6 +42,9 @@ struct vt_samples {
     size_t nchanged, nmoved, cap_changed, cap_moved, cap_prev;
     uint32_t *sortbuf; /* radix-sort scratch for `changed` */
     size_t cap_sortbuf;
+    struct vt__disk *disks; /* grids: scratch of the star's circles */
+    int64_t *spans;         /* and of their column ranges on one row */
+    size_t cap_disks, cap_spans;
 };
 
 void vt_samples_destroy(vt_samples *S)
@@ -60,6 +63,8 @@ void vt_samples_destroy(vt_samples *S)
     vt__free(&al, S->rep);
     vt__free(&al, S->changed);
     vt__free(&al, S->sortbuf);
+    vt__free(&al, S->disks);
+    vt__free(&al, S->spans);
     vt__free(&al, S->moved);
     vt__free(&al, S->prev);
     vt__free(&al, S);
@@ -119,7 +124,12 @@ static int alloc_common(const vt_delaunay *dt, size_t n, const struct vt_allocat
     return VT_OK;
 }
 
-enum { CLS_INSIDE = 0, CLS_HULL = 1, CLS_OUTSIDE = 2, CLS_NODATA = 3 };
+enum {
+    CLS_INSIDE = VT__CLS_INSIDE,
+    CLS_HULL = VT__CLS_HULL,
+    CLS_OUTSIDE = VT__CLS_OUTSIDE,
+    CLS_NODATA = VT__CLS_NODATA
+};
 
 static int is_valid(const vt_samples *S, size_t k)
 {
@@ -431,26 +441,74 @@ static int in_circle_fn(vt_samples *S, const vt_delaunay *dt, uint32_t site, con
     return check_owner(S, dt, site, k);
 }
 
-/* (a) for grids, row by row: the columns strictly inside the circle come exact from
- * disk.h, so no sample needs its own incircle test. */
-static int grid_disk(vt_samples *S, const vt_delaunay *dt, uint32_t site, const uint32_t v[3])
+/* (a) for grids, all the star's circles row by row: on each row the columns strictly
+ * inside each circle come exact from disk.h, and their union is walked in ascending
+ * order - no per-sample incircle test, each sample once, and the changed list comes
+ * out sorted.  Owners can only change inside the new site's Voronoi cell, whose
+ * vertices are the circumcentres of its triangles (unbounded for a hull site). */
+static int grid_star(vt_samples *S, const vt_delaunay *dt, uint32_t site)
 {
-    struct vt__disk d;
-    int64_t r0, r1, row, lo, hi, c;
-    int r;
-    vt__disk_init(&d, dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]]);
-    vt__disk_rows(&d, S->sy, &r0, &r1);
+    int64_t r0 = INT64_MAX, r1 = INT64_MIN, row, lo, hi;
+    double vx0 = INFINITY, vy0 = INFINITY, vx1 = -INFINITY, vy1 = -INFINITY;
+    size_t nd = 0, i, j;
+    int32_t e0, e;
+    int r, hull = 0;
+    e0 = e = dt->vedge[site];
+    do {
+        const uint32_t *v = dt->tri[vt__tri_of(e)].v;
+        if (v[0] == VT__INF || v[1] == VT__INF || v[2] == VT__INF) {
+            hull = 1;
+        } else {
+            struct vt__disk *d;
+            int64_t a, b;
+            if ((r = vt__grow(&S->al, (void **)&S->disks, &S->cap_disks, nd + 1,
+                              sizeof *S->disks)) != VT_OK ||
+                (r = vt__grow(&S->al, (void **)&S->spans, &S->cap_spans, 2 * (nd + 1),
+                              sizeof *S->spans)) != VT_OK)
+                return r;
+            d = &S->disks[nd++];
+            vt__disk_init(d, dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]]);
+            vt__disk_rows(d, S->sy, &a, &b);
+            r0 = a < r0 ? a : r0, r1 = b > r1 ? b : r1;
+            vx0 = d->cx < vx0 ? d->cx : vx0, vx1 = d->cx > vx1 ? d->cx : vx1;
+            vy0 = d->cy < vy0 ? d->cy : vy0, vy1 = d->cy > vy1 ? d->cy : vy1;
+        }
+        e = vt__he_rot_ccw(dt, e);
+    } while (e != e0);
+    if (hull) {
+        vx0 = vy0 = -INFINITY, vx1 = vy1 = INFINITY;
+    } else { /* far more than the centres' rounding */
+        double m = 1e-9 * (fabs(vx0) + fabs(vx1) + fabs(vy0) + fabs(vy1)) + 1;
+        vx0 -= m, vy0 -= m, vx1 += m, vy1 += m;
+    }
     r0 = r0 < 0 ? 0 : r0, r1 = r1 > (int64_t)S->h - 1 ? (int64_t)S->h - 1 : r1;
     for (row = r0; row <= r1; row++) {
-        vt__disk_cols(&d, row * S->sy, S->sx, 0, (int64_t)S->w - 1, &lo, &hi);
-        for (c = lo; c <= hi; c++) {
-            uint32_t k = (uint32_t)(row * S->w + c);
-            if (!is_valid(S, k) || S->seen[k] == S->epoch)
+        int64_t *sp = S->spans, next = 0;
+        size_t ns = 0;
+        double y = (double)row * S->sy;
+        int owners = y >= vy0 && y <= vy1;
+        for (i = 0; i < nd; i++) {
+            vt__disk_cols(&S->disks[i], row * S->sy, S->sx, 0, (int64_t)S->w - 1, &lo, &hi);
+            if (lo > hi)
                 continue;
-            if (S->cls[k] == CLS_INSIDE && (r = report(S, k)) != VT_OK)
-                return r;
-            if ((r = check_owner(S, dt, site, k)) != VT_OK)
-                return r;
+            for (j = ns; j > 0 && sp[2 * (j - 1)] > lo; j--) /* insertion by lo */
+                sp[2 * j] = sp[2 * (j - 1)], sp[2 * j + 1] = sp[2 * (j - 1) + 1];
+            sp[2 * j] = lo, sp[2 * j + 1] = hi;
+            ns++;
+        }
+        for (i = 0; i < ns; i++) {
+            int64_t c = sp[2 * i] > next ? sp[2 * i] : next;
+            for (; c <= sp[2 * i + 1]; c++) {
+                uint32_t k = (uint32_t)(row * S->w + c);
+                double x = (double)c * S->sx;
+                if (!is_valid(S, k))
+                    continue;
+                if (S->cls[k] == CLS_INSIDE && (r = report(S, k)) != VT_OK)
+                    return r;
+                if (owners && x >= vx0 && x <= vx1 && (r = check_owner(S, dt, site, k)) != VT_OK)
+                    return r;
+            }
+            next = c > next ? c : next;
         }
     }
     return VT_OK;
@@ -496,11 +554,29 @@ static int at_site_fn(vt_samples *S, const vt_delaunay *dt, uint32_t site, const
  * coherent, and makes its sums independent of the visiting order).  The keys are
  * distinct sample indices below S->n: an LSD radix sort on 11-bit digits, as many as
  * n needs (two up to 2^22 samples); insertion sort for short lists. */
-static int sort_changed(vt_samples *S)
+static int sort_changed(vt_samples *S, size_t sorted)
 {
     uint32_t *a = S->changed, *b, bits = 0;
     size_t n = S->nchanged, i, pass;
     int r;
+    if (n - sorted <= 16) {
+        /* a sorted prefix (the grid's rows) and a few more (hull edges, the site):
+         * binary insertion of the few */
+        for (i = sorted; i < n; i++) {
+            uint32_t x = a[i];
+            size_t lo = 0, hi = i;
+            while (lo < hi) {
+                size_t mid = (lo + hi) / 2;
+                if (a[mid] < x)
+                    lo = mid + 1;
+                else
+                    hi = mid;
+            }
+            memmove(a + lo + 1, a + lo, (i - lo) * sizeof *a);
+            a[lo] = x;
+        }
+        return VT_OK;
+    }
     if (n < 48) {
         for (i = 1; i < n; i++) {
             uint32_t x = a[i];
@@ -543,7 +619,7 @@ int vt_samples_update(vt_samples *S, const vt_delaunay *dt, uint32_t site, const
                       size_t *nmoved)
 {
     int32_t e0, e;
-    size_t k;
+    size_t k, sorted = 0;
     int r;
     double box[4];
     const uint32_t none[3] = { 0, 0, 0 };
@@ -576,14 +652,18 @@ int vt_samples_update(vt_samples *S, const vt_delaunay *dt, uint32_t site, const
         }
     }
     /* Created triangles: the star of the new site. */
+    if (S->grid) {
+        size_t before = S->nchanged;
+        if ((r = grid_star(S, dt, site)) != VT_OK)
+            return r;
+        if (before == 0)
+            sorted = S->nchanged;
+    }
     e0 = e = dt->vedge[site];
     do {
         const uint32_t *v = dt->tri[vt__tri_of(e)].v;
         if (v[0] != VT__INF && v[1] != VT__INF && v[2] != VT__INF) {
-            if (S->grid) {
-                if ((r = grid_disk(S, dt, site, v)) != VT_OK)
-                    return r;
-            } else {
+            if (!S->grid) {
                 circle_box(dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]], box);
                 if ((r = visit_box(S, dt, site, v, box, in_circle_fn)) != VT_OK)
                     return r;
@@ -607,7 +687,7 @@ int vt_samples_update(vt_samples *S, const vt_delaunay *dt, uint32_t site, const
     if ((r = visit_box(S, dt, site, none, box, at_site_fn)) != VT_OK)
         return r;
 
-    if ((r = sort_changed(S)) != VT_OK)
+    if ((r = sort_changed(S, sorted)) != VT_OK)
         return r;
     if (changed)
         *changed = S->changed;
@@ -622,7 +702,12 @@ int vt_samples_update(vt_samples *S, const vt_delaunay *dt, uint32_t site, const
     return VT_OK;
 }
 
-int vt__samples_interior(const vt_samples *S, size_t k)
+const uint32_t *vt__samples_owners(const vt_samples *S)
 {
-    return S->cls[k] == CLS_INSIDE;
+    return S->owner;
+}
+
+const uint8_t *vt__samples_classes(const vt_samples *S)
+{
+    return S->cls;
 }
