@@ -45,6 +45,7 @@ struct tile {
 struct heap {
     uint32_t *a;   /* [n] site ids, a[0] is the top */
     uint32_t *pos; /* [sites] position in a, NONE if absent */
+    double *key;   /* [sites] the key each member is placed by */
     size_t n;
 };
 
@@ -146,6 +147,7 @@ void vt_hierarchy_destroy(vt_hierarchy *h)
     for (k = 0; k < 2; k++) {
         vt__free(&al, h->hp[k].a);
         vt__free(&al, h->hp[k].pos);
+        vt__free(&al, h->hp[k].key);
     }
     vt__free(&al, h->aff);
     vt__free(&al, h->affstamp);
@@ -195,7 +197,7 @@ static double tile_key(const vt_hierarchy *h, int which, uint32_t s)
 /* a ranks above b: larger key, ties to the smaller site id. */
 static int above(const vt_hierarchy *h, int which, uint32_t a, uint32_t b)
 {
-    double ka = tile_key(h, which, a), kb = tile_key(h, which, b);
+    double ka = h->hp[which].key[a], kb = h->hp[which].key[b];
     return ka > kb || (ka == kb && a < b);
 }
 
@@ -206,7 +208,8 @@ static void heap_swap(struct heap *hp, size_t i, size_t j)
     hp->pos[hp->a[i]] = (uint32_t)i, hp->pos[hp->a[j]] = (uint32_t)j;
 }
 
-static void heap_fix(vt_hierarchy *h, int which, uint32_t s)
+/* Restore the heap around s (inserting it if absent), placed by its cached key. */
+static void heap_sift(vt_hierarchy *h, int which, uint32_t s)
 {
     struct heap *hp = &h->hp[which];
     size_t i;
@@ -233,23 +236,12 @@ static void heap_fix(vt_hierarchy *h, int which, uint32_t s)
     }
 }
 
-/* Remove s from a heap (keys must be those the heap was built with). */
-static void heap_remove(vt_hierarchy *h, int which, uint32_t s)
+/* Re-key s and restore the heap.  Every other member keeps the key it was placed
+ * by, so tiles whose data changed in one step can be fixed one after the other. */
+static void heap_fix(vt_hierarchy *h, int which, uint32_t s)
 {
-    struct heap *hp = &h->hp[which];
-    size_t i = hp->pos[s];
-    if (i == NONE)
-        return;
-    hp->n--;
-    if (i != hp->n) {
-        uint32_t moved = hp->a[hp->n];
-        hp->a[i] = moved;
-        hp->pos[moved] = (uint32_t)i;
-        hp->pos[s] = NONE;
-        heap_fix(h, which, moved);
-    } else {
-        hp->pos[s] = NONE;
-    }
+    h->hp[which].key[s] = tile_key(h, which, s);
+    heap_sift(h, which, s);
 }
 
 static void list_link(vt_hierarchy *h, uint32_t s, uint32_t k)
@@ -292,6 +284,7 @@ static void rescan_max(vt_hierarchy *h, uint32_t s)
 static int grow_sites(vt_hierarchy *h, size_t need)
 {
     size_t c1 = h->cap_sites, c2 = c1, c3 = c1, c4 = c1, c5 = c1, c6 = c1, c7 = c1, c8 = c1;
+    size_t c9 = c1, c10 = c1;
     int r;
     if (need <= h->cap_sites)
         return VT_OK;
@@ -303,7 +296,9 @@ static int grow_sites(vt_hierarchy *h, size_t need)
         (r = vt__grow(&h->al, (void **)&h->hp[0].pos, &c5, need, sizeof(uint32_t))) ||
         (r = vt__grow(&h->al, (void **)&h->hp[1].a, &c6, need, sizeof(uint32_t))) ||
         (r = vt__grow(&h->al, (void **)&h->hp[1].pos, &c7, need, sizeof(uint32_t))) ||
-        (r = vt__grow(&h->al, (void **)&h->affstamp, &c8, need, sizeof(uint32_t))))
+        (r = vt__grow(&h->al, (void **)&h->affstamp, &c8, need, sizeof(uint32_t))) ||
+        (r = vt__grow(&h->al, (void **)&h->hp[0].key, &c9, need, sizeof(double))) ||
+        (r = vt__grow(&h->al, (void **)&h->hp[1].key, &c10, need, sizeof(double))))
         return r;
     /* keep one common capacity: the smallest that every array reached */
     h->cap_sites = c1;
@@ -319,6 +314,10 @@ static int grow_sites(vt_hierarchy *h, size_t need)
         h->cap_sites = c6;
     if (c7 < h->cap_sites)
         h->cap_sites = c7;
+    if (c9 < h->cap_sites)
+        h->cap_sites = c9;
+    if (c10 < h->cap_sites)
+        h->cap_sites = c10;
     if (c8 < h->cap_sites)
         h->cap_sites = c8;
     return VT_OK;
@@ -966,9 +965,9 @@ static int step(vt_hierarchy *h, int *committed)
             h->tiles[j].dirty = 0;
         h->epoch = 1;
     }
-    /* The affected tiles leave both heaps while their keys are still the ones the
-     * heaps were ordered by, and come back once all their data is new: fixing several
-     * changed keys in place, one after the other, does not restore a heap. */
+    /* The affected tiles: their keys are fixed in both heaps once all their data is
+     * new, one after the other (each heap compares by the keys its members were
+     * placed with, so every fix starts from a valid heap). */
     h->naff = 0;
     if ((r = affect(h, s)) != VT_OK)
         return r;
@@ -978,10 +977,6 @@ static int step(vt_hierarchy *h, int *committed)
     for (j = 0; j < nch; j++)
         if ((r = affect(h, h->own[ch[j]])) != VT_OK)
             return r;
-    for (j = 0; j < h->naff; j++) {
-        heap_remove(h, 0, h->aff[j]);
-        heap_remove(h, 1, h->aff[j]);
-    }
     /* tile moves first, with the errors the samples had; the new tile is scanned
      * at the end, and so is every tile that loses its maximum */
     h->tiles[s].dirty = h->epoch;
@@ -1269,8 +1264,9 @@ int vt_hierarchy_verify(vt_hierarchy *h)
     }
     for (k = 0; k < 2; k++)
         for (i = 0; i < h->hp[k].n; i++)
-            if (i > 0 && above(h, (int)k, h->hp[k].a[i], h->hp[k].a[(i - 1) / 2])) {
-                set_err(h, "heap %zu out of order", k);
+            if (h->hp[k].key[h->hp[k].a[i]] != tile_key(h, (int)k, h->hp[k].a[i]) ||
+                (i > 0 && above(h, (int)k, h->hp[k].a[i], h->hp[k].a[(i - 1) / 2]))) {
+                set_err(h, "heap %zu out of order or with a stale key", k);
                 goto out;
             }
     r = VT_OK;
