@@ -10,10 +10,12 @@
  *
  * One step: the top tile of the rule's heap names the sample to insert;
  * the sample set (src/interp/samples.c) reports exactly the samples whose value can
- * change and those whose tile changed; we re-evaluate the former with the canonical
- * Sibson interpolant, move the latter between tile lists, rescan the affected tiles
- * for their maxima and re-sift them in both heaps.  Costs are proportional to what
- * changed (the created circumcircles and the affected tiles), never a full pass.
+ * change and those whose tile changed; we re-evaluate the former (grids: by local
+ * terms, src/interp/nn_raster.c, row by row on the pool's threads; scattered samples
+ * and the few hull-edge samples: the canonical Sibson interpolant), move the latter
+ * between tile lists, keep or rescan the affected tiles' maxima and re-key them in
+ * both heaps.  Costs are proportional to what changed (the created circumcircles and
+ * the affected tiles), never a full pass.
  */
 #include "voroterra/hierarchy.h"
 #include "voroterra/delaunay.h"
