@@ -270,8 +270,9 @@ static int collect(struct vt__nnr *r, const vt_delaunay *dt, const double *value
 
 /* Add the triangle's kites to the samples of columns lo..hi.  acc holds N[n] then
  * D[n] (two planes: unit strides, so the loops vectorise). */
-VT__VECTOR_CLONES static void add_tri(double *restrict nacc, double *restrict dacc, const struct run *rn, size_t nr,
-                    int64_t lo, int64_t hi, double wn, double wd)
+VT__VECTOR_CLONES static void add_tri(double *restrict nacc, double *restrict dacc,
+                                      const struct run *rn, size_t nr, int64_t lo, int64_t hi,
+                                      double wn, double wd)
 {
     size_t k;
     for (k = 0; k < nr; k++) {
@@ -283,9 +284,10 @@ VT__VECTOR_CLONES static void add_tri(double *restrict nacc, double *restrict da
 }
 
 /* Add boundary edge a -> b's terms to the samples of columns lo..hi on row y. */
-VT__VECTOR_CLONES static void add_edge(double *restrict nacc, double *restrict dacc, const struct run *rn, size_t nr,
-                     int64_t lo, int64_t hi, struct vt__pt a, struct vt__pt b, double fa, double fb,
-                     double y, uint32_t sx)
+VT__VECTOR_CLONES static void add_edge(double *restrict nacc, double *restrict dacc,
+                                       const struct run *rn, size_t nr, int64_t lo, int64_t hi,
+                                       struct vt__pt a, struct vt__pt b, double fa, double fb,
+                                       double y, uint32_t sx)
 {
     double ay = a.y - y, by = b.y - y, abx = (double)a.x - b.x, aby = (double)a.y - b.y;
     size_t k;
