@@ -224,8 +224,9 @@ int main(int argc, char **argv)
      * documented rounding bound of grid encodings (hierarchy.h) */
     for (i = 0; i < (size_t)W * H; i++) {
         double e = (double)z[i] - rec[i], want = vt_hierarchy_error(h, i);
-        double tol = ldexp(fabs(info.zmin) > fabs(info.zmax) ? fabs(info.zmin) : fabs(info.zmax),
-                           -36) + ldexp(info.amplitude, -36);
+        double tol =
+            ldexp(fabs(info.zmin) > fabs(info.zmax) ? fabs(info.zmin) : fabs(info.zmax), -36) +
+            ldexp(info.amplitude, -36);
         if (!(fabs(e - want) <= tol)) {
             fprintf(stderr, "consumer: sample %zu: decoded error %.17g, encoder's %.17g\n", i, e,
                     want);
