@@ -9,11 +9,14 @@
  * changes no bit of the result.  Small batches stay on the caller's thread: a
  * hand-off costs a few microseconds.
  */
+#define _POSIX_C_SOURCE 200809L /* clock_gettime */
 #include "encoder/pool.h"
 #include "voroterra/sibson.h"
 
 #include <pthread.h>
+#include <stdatomic.h>
 #include <string.h>
+#include <time.h>
 
 #include "common/alloc.h"
 
@@ -50,9 +53,9 @@ struct vt__pool {
     struct job jobs[MAX_THREADS];
     pthread_mutex_t mu;
     pthread_cond_t go, done;
-    unsigned long gen; /* bumped per batch */
-    unsigned active;   /* helpers taking part in this batch */
-    unsigned pending;  /* of those, still working */
+    atomic_ulong gen;    /* bumped per batch (under mu, read without it while spinning) */
+    unsigned active;     /* helpers taking part in this batch */
+    atomic_uint pending; /* of those, still working (read without mu while spinning) */
     int quit;
 };
 
@@ -74,6 +77,43 @@ static int sibson_range(void *ctx, unsigned worker, size_t begin, size_t end)
     return VT_OK;
 }
 
+/* Helpers spin this long for the next batch before they sleep: the encoder hands out
+ * a batch per insertion, a few hundred microseconds apart, and waking a sleeping
+ * thread costs tens of microseconds (more in a VM) - a large share of a batch. */
+#define SPIN_NS 300000L
+
+static long elapsed_ns(const struct timespec *t0)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (t.tv_sec - t0->tv_sec) * 1000000000L + (t.tv_nsec - t0->tv_nsec);
+}
+
+/* Spin until *gen differs from seen or the budget is spent; 1 if it changed. */
+static int spin_for(atomic_ulong *gen, unsigned long seen)
+{
+    struct timespec t0;
+    unsigned i = 0;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    for (;;) {
+        if (atomic_load_explicit(gen, memory_order_acquire) != seen)
+            return 1;
+        if ((++i & 255) == 0 && elapsed_ns(&t0) > SPIN_NS)
+            return 0;
+    }
+}
+
+/* Spin until *n is 0 or the budget is spent (the caller waiting for its helpers). */
+static void spin_until_zero(atomic_uint *n)
+{
+    struct timespec t0;
+    unsigned i = 0;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    while (atomic_load_explicit(n, memory_order_acquire) != 0)
+        if ((++i & 255) == 0 && elapsed_ns(&t0) > SPIN_NS)
+            return;
+}
+
 static void *helper_main(void *arg)
 {
     struct helper *h = arg;
@@ -81,23 +121,27 @@ static void *helper_main(void *arg)
     unsigned long seen = 0;
     for (;;) {
         int take;
+        spin_for(&p->gen, seen);
         pthread_mutex_lock(&p->mu);
-        while (!p->quit && p->gen == seen)
+        while (!p->quit && atomic_load(&p->gen) == seen)
             pthread_cond_wait(&p->go, &p->mu);
         if (p->quit) {
             pthread_mutex_unlock(&p->mu);
             return NULL;
         }
-        seen = p->gen;
+        seen = atomic_load(&p->gen);
         take = h->k < p->active + 1; /* helper k serves job k when k <= active */
         pthread_mutex_unlock(&p->mu);
         if (!take)
             continue;
         p->jobs[h->k].status = run_job(&p->jobs[h->k], h->k);
-        pthread_mutex_lock(&p->mu);
-        if (--p->pending == 0)
+        /* the last one out signals under mu: the caller tests pending under mu before
+         * it sleeps, so the wake-up cannot fall between its test and its wait */
+        if (atomic_fetch_sub_explicit(&p->pending, 1, memory_order_acq_rel) == 1) {
+            pthread_mutex_lock(&p->mu);
             pthread_cond_signal(&p->done);
-        pthread_mutex_unlock(&p->mu);
+            pthread_mutex_unlock(&p->mu);
+        }
     }
 }
 
@@ -141,6 +185,8 @@ int vt__pool_create(const vt_delaunay *dt, unsigned nthreads, const struct vt_al
     if (!p)
         return VT_E_NOMEM;
     memset(p, 0, sizeof *p);
+    atomic_init(&p->gen, 0);
+    atomic_init(&p->pending, 0);
     p->al = al;
     pthread_mutex_init(&p->mu, NULL);
     pthread_cond_init(&p->go, NULL);
@@ -185,15 +231,16 @@ int vt__pool_run(struct vt__pool *p, size_t n, size_t min_per_thread, vt__pool_f
     if (use > 1) {
         pthread_mutex_lock(&p->mu);
         p->active = use - 1;
-        p->pending = use - 1;
-        p->gen++;
+        atomic_store(&p->pending, use - 1);
+        atomic_fetch_add_explicit(&p->gen, 1, memory_order_release);
         pthread_cond_broadcast(&p->go);
         pthread_mutex_unlock(&p->mu);
     }
     r = run_job(&p->jobs[0], 0);
     if (use > 1) {
+        spin_until_zero(&p->pending);
         pthread_mutex_lock(&p->mu);
-        while (p->pending)
+        while (atomic_load_explicit(&p->pending, memory_order_acquire))
             pthread_cond_wait(&p->done, &p->mu);
         pthread_mutex_unlock(&p->mu);
         for (k = 1; k < use && r == VT_OK; k++)
