@@ -325,7 +325,15 @@ static void do_row(const struct vt__nnr *r, struct work *wk, int64_t row, const 
     }
     for (i = 0; i < r->ne; i++) {
         const struct ent *e = &r->e[i];
+        double dx, dy;
         if (row < e->rlo || row > e->rhi || e->xhi < xmin || e->xlo > xmax)
+            continue;
+        /* the row's segment [xmin, xmax] far outside the circle: nothing to compute
+         * (margin as in disk.c, with room to spare) */
+        dx = e->d.cx < xmin ? xmin - e->d.cx : e->d.cx > xmax ? e->d.cx - xmax : 0.0;
+        dy = (double)y - e->d.cy;
+        if (dx * dx + dy * dy >
+            e->d.r2 * (1 + 1e-6) + 1e-6 * (fabs(e->d.cx) + fabs(e->d.cy) + 1) * (e->d.rad + 1))
             continue;
         vt__disk_cols(&e->d, y, sx, cmin, cmax, &rc[i].lo, &rc[i].hi);
         rc[i].stamp = st;
