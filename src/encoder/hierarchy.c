@@ -599,32 +599,24 @@ static int nnr_range(void *ctx, unsigned worker, size_t begin, size_t end)
 
 #define NNR_MIN_PER_THREAD 512 /* samples below which a helper is not worth waking */
 
-/* The new values of change set ch[0..n) of site s.  On grids the interior samples
- * go through the local-term evaluator in chunks, the few others (hull edges, the new
- * site's own sample) through the canonical one; a hull that grew (never in the
- * encoder) sends everything to the canonical one. */
-static int eval_changed(vt_hierarchy *h, uint32_t s, const uint32_t *ch, size_t n)
+/* Values at samples ks[0..n) after vt__nnr_begin(_all) succeeded: the interior
+ * samples (not at a site) through the local-term evaluator on the pool's threads,
+ * the few others (hull edges, sites) through the canonical one, in chunks; each value
+ * handed to fn. */
+static int eval_grid(vt_hierarchy *h, const uint32_t *ks, size_t n,
+                     void (*fn)(vt_hierarchy *, uint32_t, double))
 {
     struct nnr_batch b;
-    size_t at, j;
+    size_t at, j, c = n < EVAL_CHUNK ? n : EVAL_CHUNK;
     int r;
-    if (!h->nnr || n == 0)
-        return eval_samples(h, ch, n, new_value);
-    r = vt__nnr_begin(h->nnr, h->dt, h->vals, s, h->w, h->sx, h->sy, ch, n);
-    if (r == VT_E_UNSUPPORTED)
-        return eval_samples(h, ch, n, new_value);
-    if (r != VT_OK)
-        return r;
-    if ((r = grow_queries(h, n < EVAL_CHUNK ? n : EVAL_CHUNK)) != VT_OK ||
-        (r = vt__grow(&h->al, (void **)&h->rks, &h->cap_rks, n < EVAL_CHUNK ? n : EVAL_CHUNK,
-                      sizeof *h->rks)) != VT_OK ||
-        (r = vt__grow(&h->al, (void **)&h->oks, &h->cap_oks, n < EVAL_CHUNK ? n : EVAL_CHUNK,
-                      sizeof *h->oks)) != VT_OK)
+    if ((r = grow_queries(h, c)) != VT_OK ||
+        (r = vt__grow(&h->al, (void **)&h->rks, &h->cap_rks, c, sizeof *h->rks)) != VT_OK ||
+        (r = vt__grow(&h->al, (void **)&h->oks, &h->cap_oks, c, sizeof *h->oks)) != VT_OK)
         return r;
     for (at = 0; at < n; at += EVAL_CHUNK) {
         size_t m = n - at < EVAL_CHUNK ? n - at : EVAL_CHUNK, nr = 0, no = 0;
         for (j = 0; j < m; j++) {
-            uint32_t k = ch[at + j];
+            uint32_t k = ks[at + j];
             if (!h->is_site[k] && h->cls[k] == VT__CLS_INSIDE)
                 h->rks[nr++] = k;
             else
@@ -634,11 +626,38 @@ static int eval_changed(vt_hierarchy *h, uint32_t s, const uint32_t *ch, size_t 
         if ((r = vt__pool_run(h->pool, nr, NNR_MIN_PER_THREAD, nnr_range, &b)) != VT_OK)
             return r;
         for (j = 0; j < nr; j++)
-            new_value(h, h->rks[j], h->qval[j]);
-        if ((r = eval_samples(h, h->oks, no, new_value)) != VT_OK)
+            fn(h, h->rks[j], h->qval[j]);
+        if ((r = eval_samples(h, h->oks, no, fn)) != VT_OK)
             return r;
     }
     return VT_OK;
+}
+
+/* The new values of change set ch[0..n) of site s: grids by local terms (a hull that
+ * grew - never in the encoder - goes to the canonical evaluator), scattered samples
+ * by the canonical evaluator. */
+static int eval_changed(vt_hierarchy *h, uint32_t s, const uint32_t *ch, size_t n)
+{
+    int r;
+    if (!h->nnr || n == 0)
+        return eval_samples(h, ch, n, new_value);
+    r = vt__nnr_begin(h->nnr, h->dt, h->vals, s, h->w, h->sx, h->sy, ch, n);
+    if (r == VT_E_UNSUPPORTED)
+        return eval_samples(h, ch, n, new_value);
+    return r != VT_OK ? r : eval_grid(h, ch, n, new_value);
+}
+
+/* The first values of all valid samples ks[0..n), over level 0: grids by local terms
+ * when level 0 has few triangles (each row visits all of them), else canonically. */
+static int eval_first(vt_hierarchy *h, const uint32_t *ks, size_t n)
+{
+    int r;
+    if (!h->nnr || h->nsites > 256)
+        return eval_samples(h, ks, n, first_value);
+    r = vt__nnr_begin_all(h->nnr, h->dt, h->vals, h->w, h->sx, h->sy);
+    if (r == VT_E_UNSUPPORTED)
+        return eval_samples(h, ks, n, first_value);
+    return r != VT_OK ? r : eval_grid(h, ks, n, first_value);
 }
 
 static int init_common(vt_hierarchy *h)
@@ -732,7 +751,7 @@ static int init_common(vt_hierarchy *h)
             if (h->valid[k])
                 ks[i++] = (uint32_t)k;
         }
-        r = eval_samples(h, ks, i, first_value);
+        r = eval_first(h, ks, i);
         vt__free(&h->al, ks);
         if (r != VT_OK)
             goto out;

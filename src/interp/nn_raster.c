@@ -257,6 +257,32 @@ static int collect(struct vt__nnr *r, const vt_delaunay *dt, const double *value
             r->tidx[u] = (uint32_t)r->ne++;
         }
     }
+    return VT_OK;
+}
+
+/* Every finite triangle (a whole-grid evaluation). */
+static int collect_all(struct vt__nnr *r, const vt_delaunay *dt, const double *values, uint32_t sy)
+{
+    size_t t;
+    int st;
+    r->ne = 0;
+    if (++r->epoch == 0) {
+        memset(r->tmark, 0, r->cap_t * sizeof *r->tmark);
+        r->epoch = 1;
+    }
+    for (t = 0; t < dt->ntri; t++)
+        if (!vt__tri_is_inf(dt, (int32_t)t) &&
+            (st = push(r, dt, values, r->fref, (int32_t)t, sy)) != VT_OK)
+            return st;
+    return VT_OK;
+}
+
+/* Neighbour links between the collected entries, and the workers' row scratch. */
+static int finish_begin(struct vt__nnr *r, const vt_delaunay *dt)
+{
+    size_t i;
+    unsigned k;
+    int st;
     for (i = 0; i < r->ne; i++) {
         int j;
         for (j = 0; j < 3; j++) {
@@ -264,6 +290,14 @@ static int collect(struct vt__nnr *r, const vt_delaunay *dt, const double *value
             r->e[i].nb[j] =
                 r->tmark[u] == r->epoch && r->tidx[u] != UINT32_MAX ? (int32_t)r->tidx[u] : -1;
         }
+    }
+    for (k = 0; k < r->nwork; k++) {
+        struct work *wk = &r->wk[k];
+        if ((st = vt__grow(&r->al, (void **)&wk->rc, &wk->cap_rc, r->ne, sizeof *wk->rc)) != VT_OK)
+            return st;
+        for (i = 0; i < r->ne; i++)
+            wk->rc[i].stamp = 0;
+        wk->rowstamp = 0;
     }
     return VT_OK;
 }
@@ -367,7 +401,6 @@ int vt__nnr_begin(struct vt__nnr *r, const vt_delaunay *dt, const double *values
                   uint32_t w, uint32_t sx, uint32_t sy, const uint32_t *ch, size_t nch)
 {
     size_t i;
-    unsigned k;
     int st;
     if (dt->last_kind == 2)
         return VT_E_UNSUPPORTED; /* the hull grew: samples outside the old one changed too */
@@ -382,15 +415,21 @@ int vt__nnr_begin(struct vt__nnr *r, const vt_delaunay *dt, const double *values
     }
     if ((st = grow_marks(r, dt->ntri)) != VT_OK || (st = collect(r, dt, values, s, sy)) != VT_OK)
         return st;
-    for (k = 0; k < r->nwork; k++) {
-        struct work *wk = &r->wk[k];
-        if ((st = vt__grow(&r->al, (void **)&wk->rc, &wk->cap_rc, r->ne, sizeof *wk->rc)) != VT_OK)
-            return st;
-        for (i = 0; i < r->ne; i++)
-            wk->rc[i].stamp = 0;
-        wk->rowstamp = 0;
-    }
-    return VT_OK;
+    return finish_begin(r, dt);
+}
+
+int vt__nnr_begin_all(struct vt__nnr *r, const vt_delaunay *dt, const double *values, uint32_t w,
+                      uint32_t sx, uint32_t sy)
+{
+    int st;
+    if (!dt->is2d || dt->npts == 0)
+        return VT_E_UNSUPPORTED;
+    r->dt = dt, r->values = values, r->w = w, r->sx = sx, r->sy = sy;
+    r->fref = values[0];
+    r->ch = NULL, r->nch = 0;
+    if ((st = grow_marks(r, dt->ntri)) != VT_OK || (st = collect_all(r, dt, values, sy)) != VT_OK)
+        return st;
+    return finish_begin(r, dt);
 }
 
 int vt__nnr_eval(struct vt__nnr *r, unsigned worker, const uint32_t *ks, size_t n, double *out)

@@ -34,11 +34,22 @@ int vt__nnr_begin(struct vt__nnr *r, const vt_delaunay *dt, const double *values
                   uint32_t w, uint32_t sx, uint32_t sy, const uint32_t *ch, size_t nch);
 
 /*
+ * Prepare for a whole-grid evaluation: every finite triangle is collected (terms
+ * weighted relative to values[0]).  The samples of vt__nnr_eval may then be any
+ * samples strictly inside the hull and not at a site.  Meant for few triangles (the
+ * encoder's first level): each row visits every triangle.
+ * @return VT_OK, VT_E_NOMEM, VT_E_UNSUPPORTED (no 2-D triangulation).
+ */
+int vt__nnr_begin_all(struct vt__nnr *r, const vt_delaunay *dt, const double *values, uint32_t w,
+                      uint32_t sx, uint32_t sy);
+
+/*
  * out[i] = Sibson value at grid sample ks[i] over values[site], i < n.
- *   ks  IN  [n] ascending; every sample strictly inside the hull, not at a site, and
- *           strictly inside the circumcircle of a finite triangle incident to s
- *           (the interior part of an insertion's change set, see vt_samples_update),
- *           in any number of calls.  Violations give wrong values, not crashes.
+ *   ks  IN  [n] ascending; every sample strictly inside the hull and not at a site;
+ *           after vt__nnr_begin also strictly inside the circumcircle of a finite
+ *           triangle incident to s (the interior part of an insertion's change set,
+ *           see vt_samples_update).  In any number of calls.  Violations give wrong
+ *           values, not crashes.
  *   out OUT [n]
  *   worker  IN  < nworkers: calls with different workers may run concurrently (they
  *               share the collected triangles read-only, each has its own scratch).
