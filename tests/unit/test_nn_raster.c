@@ -3,8 +3,8 @@
  * row (interp/disk.c) against the exact incircle test of every column, and the
  * local-term evaluator (interp/nn_raster.c) against the canonical Sibson evaluation
  * of every changed sample after each insertion - random and cocircular sites, scaled
- * lattices, a huge sliver circle - plus linear precision and independence of the
- * split into calls and workers (bit for bit).
+ * lattices, a huge sliver circle - and over the whole grid at once, plus linear
+ * precision and independence of the split into calls and workers (bit for bit).
  */
 #include <math.h>
 #include <stdlib.h>
@@ -185,6 +185,30 @@ static void check_raster(const char *name, uint32_t W, uint32_t H, uint32_t sx, 
             scale = fabs(ref) > scale ? fabs(ref) : scale;
             evaluated++;
         }
+    }
+    /* the whole grid at once (vt__nnr_begin_all), as for the first level */
+    {
+        size_t n = 0, i, k;
+        for (k = 0; k < (size_t)W * H; k++) {
+            int32_t x = (int32_t)(k % W * sx), y = (int32_t)(k / W * sy);
+            uint32_t near;
+            if (cls[k] != VT__CLS_INSIDE)
+                continue;
+            vt_delaunay_nearest(dt, x, y, VT_NO_SITE, &near);
+            vt_delaunay_site(dt, near, &corners[0], &corners[1]);
+            if (corners[0] != x || corners[1] != y) /* not at a site */
+                ks[n++] = (uint32_t)k;
+        }
+        CHECK(vt__nnr_begin_all(r, dt, vals, W, sx, sy) == VT_OK &&
+                  vt__nnr_eval(r, 1, ks, n, one) == VT_OK,
+              "%s: whole-grid evaluation", name);
+        for (i = 0; i < n; i++) {
+            double ref, d;
+            vt_sibson_value(sb, vals, 1, (double)(ks[i] % W * sx), (double)(ks[i] / W * sy), &ref);
+            d = fabs(one[i] - ref);
+            worst = d > worst ? d : worst;
+        }
+        CHECK(n > W * H / 2, "%s: whole grid: only %zu interior samples", name, n);
     }
     /* the documented agreement: 2^-36 of the values' scale, observed a few ulps */
     CHECK(worst <= ldexp(scale, -36), "%s: local terms differ from the canonical value by %g", name,
