@@ -601,8 +601,8 @@ static int nnr_range(void *ctx, unsigned worker, size_t begin, size_t end)
 
 /* Values at samples ks[0..n) after vt__nnr_begin(_all) succeeded: the interior
  * samples (not at a site) through the local-term evaluator on the pool's threads,
- * the few others (hull edges, sites) through the canonical one, in chunks; each value
- * handed to fn. */
+ * samples at sites get their site's value, the few on hull edges go through the
+ * canonical evaluator; in chunks, each value handed to fn. */
 static int eval_grid(vt_hierarchy *h, const uint32_t *ks, size_t n,
                      void (*fn)(vt_hierarchy *, uint32_t, double))
 {
@@ -617,7 +617,9 @@ static int eval_grid(vt_hierarchy *h, const uint32_t *ks, size_t n,
         size_t m = n - at < EVAL_CHUNK ? n - at : EVAL_CHUNK, nr = 0, no = 0;
         for (j = 0; j < m; j++) {
             uint32_t k = ks[at + j];
-            if (!h->is_site[k] && h->cls[k] == VT__CLS_INSIDE)
+            if (h->is_site[k]) /* Sibson at a site is its value, exactly (weight 1) */
+                fn(h, k, h->vals[h->own[k]]);
+            else if (h->cls[k] == VT__CLS_INSIDE)
                 h->rks[nr++] = k;
             else
                 h->oks[no++] = k;
