@@ -43,7 +43,6 @@
 #include "interp/nn_raster.h"
 
 #include <math.h>
-#include <stdlib.h>
 #include <string.h>
 
 #include "common/alloc.h"
@@ -53,9 +52,12 @@
 /* The two innermost loops are compiled twice, for AVX2 (4 lanes) and the baseline
  * (SSE2, 2 lanes), and picked at load time.  Same IEEE operations in the same order
  * (no FMA: -ffp-contract=off and no "fma" target), so the same bits either way. */
-#if defined(__x86_64__) && defined(__GNUC__) && defined(__linux__)
+#if defined(__x86_64__) && defined(__linux__) && defined(__has_attribute)
+#if __has_attribute(target_clones)
 #define VT__VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
-#else
+#endif
+#endif
+#ifndef VT__VECTOR_CLONES
 #define VT__VECTOR_CLONES
 #endif
 

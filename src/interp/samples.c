@@ -299,18 +299,12 @@ nomem:
 /* Bounding box of the circumcircle of lattice triangle (a, b, c), padded. */
 static void circle_box(struct vt__pt a, struct vt__pt b, struct vt__pt c, double box[4])
 {
-    int64_t bx = (int64_t)b.x - a.x, by = (int64_t)b.y - a.y;
-    int64_t cx = (int64_t)c.x - a.x, cy = (int64_t)c.y - a.y;
-    __int128 b2 = (__int128)bx * bx + (__int128)by * by;
-    __int128 c2 = (__int128)cx * cx + (__int128)cy * cy;
-    __int128 nx = (__int128)cy * b2 - (__int128)by * c2;
-    __int128 ny = (__int128)bx * c2 - (__int128)cx * b2;
-    __int128 d = 2 * ((__int128)bx * cy - (__int128)by * cx);
-    double ox = (double)nx / (double)d, oy = (double)ny / (double)d; /* relative to a */
-    double r = sqrt(ox * ox + oy * oy);
-    double pad = 1e-9 * (r + fabs(ox) + fabs(oy)) + 1e-9;
-    box[0] = a.x + ox - r - pad, box[1] = a.y + oy - r - pad;
-    box[2] = a.x + ox + r + pad, box[3] = a.y + oy + r + pad;
+    struct vt__disk d;
+    double pad;
+    vt__disk_init(&d, a, b, c);
+    pad = 1e-9 * (d.rad + fabs(d.ox) + fabs(d.oy)) + 1e-9;
+    box[0] = d.cx - d.rad - pad, box[1] = d.cy - d.rad - pad;
+    box[2] = d.cx + d.rad + pad, box[3] = d.cy + d.rad + pad;
 }
 
 static int push(const struct vt_allocator *al, uint32_t **arr, size_t *n, size_t *cap, uint32_t v)

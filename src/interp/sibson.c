@@ -22,6 +22,7 @@
  * site set and q only (the encoder/decoder closed loop relies on it).
  */
 #include "delaunay/dt_internal.h"
+#include "interp/disk.h"
 #include "voroterra/sibson.h"
 
 #include <math.h>
@@ -153,35 +154,17 @@ static const struct circ *circle_of(vt_sibson *s, int32_t t)
     const vt_delaunay *dt = s->dt;
     const uint32_t *v = dt->tri[t].v;
     struct circ *c = &s->cache[(uint32_t)t & ((1u << CIRC_BITS) - 1)];
-    struct vt__pt p[3], a, b, d;
-    int64_t bx, by, ex, ey;
-    __int128 b2, e2, nx, ny, den;
-    double ox, oy;
-    int k, m = 0;
+    struct vt__disk d;
     if (c->slot == (uint32_t)t && c->ver == v[3])
         return c;
-    for (k = 0; k < 3; k++)
-        p[k] = dt->pts[v[k]];
-    for (k = 1; k < 3; k++)
-        if (vt__pt_less(p[k], p[m]))
-            m = k;
-    a = p[m], b = p[(m + 1) % 3], d = p[(m + 2) % 3];
-    bx = (int64_t)b.x - a.x, by = (int64_t)b.y - a.y;
-    ex = (int64_t)d.x - a.x, ey = (int64_t)d.y - a.y;
-    b2 = (__int128)bx * bx + (__int128)by * by;
-    e2 = (__int128)ex * ex + (__int128)ey * ey;
-    nx = (__int128)ey * b2 - (__int128)by * e2;
-    ny = (__int128)bx * e2 - (__int128)ex * b2;
-    den = 2 * ((__int128)bx * ey - (__int128)by * ex);
-    ox = (double)nx / (double)den;
-    oy = (double)ny / (double)den;
+    vt__disk_init(&d, dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]]);
     c->slot = (uint32_t)t, c->ver = v[3];
-    c->ax = a.x, c->ay = a.y;
-    c->ox = ox, c->oy = oy;
-    c->r2 = ox * ox + oy * oy;
+    c->ax = d.a.x, c->ay = d.a.y;
+    c->ox = d.ox, c->oy = d.oy;
+    c->r2 = d.r2;
     /* centre error <= 3 eps |o| (numerators, division); the query side adds the
      * rounding of (a - q) + o, covered in conflict_q's bound */
-    c->err = 16 * VT__EPS * (fabs(ox) + fabs(oy) + c->r2 + 1.0);
+    c->err = 16 * VT__EPS * (fabs(d.ox) + fabs(d.oy) + c->r2 + 1.0);
     return c;
 }
 
