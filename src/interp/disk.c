@@ -58,7 +58,10 @@ void vt__disk_cols(const struct vt__disk *d, int64_t y, uint32_t sx, int64_t cmi
         return;
     hh = sqrt(w2 + del) + dc;                     /* beyond: surely outside */
     hl = w2 - del > 0 ? sqrt(w2 - del) - dc : -1; /* within: surely inside */
-    fl = ceil((d->cx - hh) / sx), fr = floor((d->cx + hh) / sx);
+    if (sx == 1)                                  /* the common case: no divisions */
+        fl = ceil(d->cx - hh), fr = floor(d->cx + hh);
+    else
+        fl = ceil((d->cx - hh) / sx), fr = floor((d->cx + hh) / sx);
     if (fl > (double)cmax || fr < (double)cmin)
         return;
     l = fl < (double)cmin ? cmin : (int64_t)fl;

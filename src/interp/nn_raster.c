@@ -99,7 +99,8 @@ struct vt__nnr {
     unsigned nwork;
     struct work {
         struct rowcols *rc; /* [ne] */
-        size_t cap_rc;
+        uint32_t *act;      /* [ne] the entries with columns on the current row */
+        size_t cap_rc, cap_act;
         uint32_t rowstamp;
         double *acc; /* N[nacc] then D[nacc], per sample of the current call */
         size_t nacc, cap_acc;
@@ -135,6 +136,7 @@ void vt__nnr_destroy(struct vt__nnr *r)
     vt__free(&al, r->e);
     for (k = 0; k < VT__NNR_MAX_WORKERS; k++) {
         vt__free(&al, r->wk[k].rc);
+        vt__free(&al, r->wk[k].act);
         vt__free(&al, r->wk[k].acc);
         vt__free(&al, r->wk[k].runs);
     }
@@ -295,7 +297,10 @@ static int finish_begin(struct vt__nnr *r, const vt_delaunay *dt)
     }
     for (k = 0; k < r->nwork; k++) {
         struct work *wk = &r->wk[k];
-        if ((st = vt__grow(&r->al, (void **)&wk->rc, &wk->cap_rc, r->ne, sizeof *wk->rc)) != VT_OK)
+        if ((st = vt__grow(&r->al, (void **)&wk->rc, &wk->cap_rc, r->ne, sizeof *wk->rc)) !=
+                VT_OK ||
+            (st = vt__grow(&r->al, (void **)&wk->act, &wk->cap_act, r->ne, sizeof *wk->act)) !=
+                VT_OK)
             return st;
         for (i = 0; i < r->ne; i++)
             wk->rc[i].stamp = 0;
@@ -351,9 +356,9 @@ static void do_row(const struct vt__nnr *r, struct work *wk, int64_t row, const 
     int64_t y = row * r->sy, cmin = rn[0].c0, cmax = rn[nr - 1].c1;
     double xmin = (double)(cmin * r->sx), xmax = (double)(cmax * r->sx);
     double *nacc = wk->acc, *dacc = wk->acc + wk->nacc;
-    uint32_t st = ++wk->rowstamp, sx = r->sx;
+    uint32_t st = ++wk->rowstamp, sx = r->sx, *act = wk->act;
     struct rowcols *rc = wk->rc;
-    size_t i;
+    size_t i, a, nact = 0;
     if (st == 0) {
         for (i = 0; i < r->ne; i++)
             rc[i].stamp = 0;
@@ -373,13 +378,14 @@ static void do_row(const struct vt__nnr *r, struct work *wk, int64_t row, const 
             continue;
         vt__disk_cols(&e->d, y, sx, cmin, cmax, &rc[i].lo, &rc[i].hi);
         rc[i].stamp = st;
+        if (rc[i].lo <= rc[i].hi)
+            act[nact++] = (uint32_t)i; /* ascending: the terms keep the entries' order */
     }
-    for (i = 0; i < r->ne; i++) {
-        const struct ent *e = &r->e[i];
-        int64_t lo = rc[i].lo, hi = rc[i].hi;
+    for (a = 0; a < nact; a++) {
+        size_t ei = act[a];
+        const struct ent *e = &r->e[ei];
+        int64_t lo = rc[ei].lo, hi = rc[ei].hi;
         int j;
-        if (rc[i].stamp != st || lo > hi)
-            continue;
         add_tri(nacc, dacc, rn, nr, lo, hi, e->wn, e->wd);
         for (j = 0; j < 3; j++) {
             uint32_t va = e->v[j], vb = e->v[(j + 1) % 3];
