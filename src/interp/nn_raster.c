@@ -440,6 +440,65 @@ int vt__nnr_begin_all(struct vt__nnr *r, const vt_delaunay *dt, const double *va
     return finish_begin(r, dt);
 }
 
+/* Sample k alone, for small calls (the late stage of a zero-error run, where rows hold
+ * a sample or two and a chord per row and circle costs more than a test per sample):
+ * the same entries in the same order, the same terms computed the same way as by
+ * do_row, so the same bits - only each circle's membership is decided per sample (a
+ * distance filter far above the rounding, the exact incircle test inside it). */
+static void eval_point(const struct vt__nnr *r, struct work *wk, uint32_t k, double *pn, double *pd)
+{
+    const vt_delaunay *dt = r->dt;
+    int64_t row = k / r->w, x = (int64_t)(k % r->w) * r->sx, y = row * r->sy;
+    double xd = (double)x, yd = (double)y, nacc = 0, dacc = 0;
+    uint32_t st = ++wk->rowstamp, *act = wk->act;
+    struct rowcols *rc = wk->rc;
+    struct vt__pt q;
+    size_t i, a, nact = 0;
+    if (st == 0) {
+        for (i = 0; i < r->ne; i++)
+            rc[i].stamp = 0;
+        st = wk->rowstamp = 1;
+    }
+    q.x = (int32_t)x, q.y = (int32_t)y;
+    for (i = 0; i < r->ne; i++) {
+        const struct ent *e = &r->e[i];
+        double dx, dy, d2, tol;
+        if (row < e->rlo || row > e->rhi || xd < e->xlo || xd > e->xhi)
+            continue;
+        dx = xd - e->d.cx, dy = yd - e->d.cy, d2 = dx * dx + dy * dy;
+        tol = 1e-9 * (e->d.r2 + (fabs(e->d.cx) + fabs(e->d.cy) + 1) * (e->d.rad + 1));
+        if (d2 >= e->d.r2 + tol ||
+            (d2 > e->d.r2 - tol && vt__incircle_i(e->d.v[0], e->d.v[1], e->d.v[2], q) <= 0))
+            continue;
+        rc[i].stamp = st;
+        act[nact++] = (uint32_t)i;
+    }
+    for (a = 0; a < nact; a++) {
+        const struct ent *e = &r->e[act[a]];
+        int j;
+        nacc += e->wn, dacc += e->wd;
+        for (j = 0; j < 3; j++) {
+            uint32_t va = e->v[j], vb = e->v[(j + 1) % 3];
+            struct vt__pt pa = dt->pts[va], pb = dt->pts[vb];
+            double fa = r->values[va] - r->fref, fb = r->values[vb] - r->fref;
+            double ay = pa.y - yd, by = pb.y - yd, abx = (double)pa.x - pb.x;
+            double aby = (double)pa.y - pb.y, ax, bx, X, da, db, aa, bb, inv, ta, tb;
+            if (e->nb[j] >= 0 && rc[e->nb[j]].stamp == st)
+                continue; /* an interior edge of this sample's cavity */
+            /* add_edge's arithmetic, term for term */
+            ax = pa.x - xd, bx = pb.x - xd;
+            X = ax * by - ay * bx;
+            da = ax * abx + ay * aby, db = -(bx * abx + by * aby);
+            aa = ax * ax + ay * ay, bb = bx * bx + by * by, inv = 0.5 / X;
+            ta = 0.25 * (bb * da * inv - X), tb = 0.25 * (aa * db * inv - X);
+            nacc += fa * ta + fb * tb, dacc += ta + tb;
+        }
+    }
+    *pn = nacc, *pd = dacc;
+}
+
+#define SMALL_CALL 32 /* samples up to which a call goes sample by sample */
+
 int vt__nnr_eval(struct vt__nnr *r, unsigned worker, const uint32_t *ks, size_t n, double *out)
 {
     struct work *wk = &r->wk[worker];
@@ -452,22 +511,27 @@ int vt__nnr_eval(struct vt__nnr *r, unsigned worker, const uint32_t *ks, size_t 
         return st;
     memset(wk->acc, 0, 2 * n * sizeof *wk->acc);
     wk->nacc = n;
-    for (i = 0; i < n; i = j) {
-        int64_t row = ks[i] / w;
-        size_t nr = 0;
-        for (j = i; j < n && ks[j] / w == (uint32_t)row; j++) {
-            int64_t c = ks[j] % w;
-            if (nr > 0 && wk->runs[nr - 1].c1 == c - 1) {
-                wk->runs[nr - 1].c1 = c;
-                continue;
+    if (n <= SMALL_CALL) {
+        for (i = 0; i < n; i++)
+            eval_point(r, wk, ks[i], &wk->acc[i], &wk->acc[n + i]);
+    } else {
+        for (i = 0; i < n; i = j) {
+            int64_t row = ks[i] / w;
+            size_t nr = 0;
+            for (j = i; j < n && ks[j] / w == (uint32_t)row; j++) {
+                int64_t c = ks[j] % w;
+                if (nr > 0 && wk->runs[nr - 1].c1 == c - 1) {
+                    wk->runs[nr - 1].c1 = c;
+                    continue;
+                }
+                if ((st = vt__grow(&r->al, (void **)&wk->runs, &wk->cap_runs, nr + 1,
+                                   sizeof *wk->runs)) != VT_OK)
+                    return st;
+                wk->runs[nr].c0 = wk->runs[nr].c1 = c, wk->runs[nr].p0 = j;
+                nr++;
             }
-            if ((st = vt__grow(&r->al, (void **)&wk->runs, &wk->cap_runs, nr + 1,
-                               sizeof *wk->runs)) != VT_OK)
-                return st;
-            wk->runs[nr].c0 = wk->runs[nr].c1 = c, wk->runs[nr].p0 = j;
-            nr++;
+            do_row(r, wk, row, wk->runs, nr);
         }
-        do_row(r, wk, row, wk->runs, nr);
     }
     for (i = 0; i < n; i++)
         out[i] = r->fref + wk->acc[i] / wk->acc[n + i];

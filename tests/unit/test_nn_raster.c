@@ -4,7 +4,8 @@
  * local-term evaluator (interp/nn_raster.c) against the canonical Sibson evaluation
  * of every changed sample after each insertion - random and cocircular sites, scaled
  * lattices, a huge sliver circle - and over the whole grid at once, plus linear
- * precision and independence of the split into calls and workers (bit for bit).
+ * precision and independence of the split into calls and workers, row by row or
+ * sample by sample (bit for bit).
  */
 #include <math.h>
 #include <stdlib.h>
@@ -121,7 +122,8 @@ static void check_raster(const char *name, uint32_t W, uint32_t H, uint32_t sx, 
     struct vt__nnr *r;
     const uint8_t *cls;
     double *vals = calloc(4096, sizeof *vals), *one = malloc(W * H * sizeof *one);
-    double *two = malloc(W * H * sizeof *two), worst = 0, scale = 0;
+    double *two = malloc(W * H * sizeof *two), *three = malloc(W * H * sizeof *three);
+    double worst = 0, scale = 0;
     uint32_t *ks = malloc(W * H * sizeof *ks);
     int32_t corners[8];
     size_t step, evaluated = 0;
@@ -165,6 +167,17 @@ static void check_raster(const char *name, uint32_t W, uint32_t H, uint32_t sx, 
         CHECK(vt__nnr_eval(r, 1, ks, cut, two) == VT_OK &&
                   vt__nnr_eval(r, 0, ks + cut, n - cut, two + cut) == VT_OK,
               "%s: split eval", name);
+        /* chunks of 5: small calls go sample by sample instead of row by row - the
+         * same bits */
+        for (i = 0; i < n; i += 5) {
+            size_t m = n - i < 5 ? n - i : 5, q;
+            CHECK(vt__nnr_eval(r, (unsigned)(i / 5 % 2), ks + i, m, three + i) == VT_OK,
+                  "%s: small eval", name);
+            for (q = i; q < i + m; q++)
+                CHECK(memcmp(&one[q], &three[q], sizeof one[q]) == 0,
+                      "%s: step %zu sample %u: %.17g in one call, %.17g sample by sample", name,
+                      step, ks[q], one[q], three[q]);
+        }
         for (i = 0; i < n; i++) {
             double ref, qx = (double)(ks[i] % W * sx), qy = (double)(ks[i] / W * sy), d;
             CHECK(memcmp(&one[i], &two[i], sizeof one[i]) == 0,
@@ -221,7 +234,7 @@ static void check_raster(const char *name, uint32_t W, uint32_t H, uint32_t sx, 
     vt_sibson_destroy(sb);
     vt_samples_destroy(S);
     vt_delaunay_destroy(dt);
-    free(vals), free(one), free(two), free(ks);
+    free(vals), free(one), free(two), free(three), free(ks);
 }
 
 int main(void)
