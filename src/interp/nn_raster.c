@@ -91,6 +91,7 @@ struct vt__nnr {
     const uint32_t *ch; /* the whole change set, for the search's filter */
     size_t nch;
     double bx0, by0, bx1, by1; /* its bounding box, lattice units */
+    double chxy[2 * 64];       /* small change sets: the samples' lattice positions */
     uint32_t *tmark, *tidx;    /* per triangle slot: search stamp, entry index */
     size_t cap_t;
     uint32_t epoch;
@@ -205,8 +206,7 @@ static int may_contain(const struct vt__nnr *r, size_t nstar, const struct ent *
     if (r->nch <= 64) {
         tol = 1e-9 * (e->d.r2 + (fabs(e->d.cx) + fabs(e->d.cy) + 1) * (e->d.rad + 1));
         for (i = 0; i < r->nch; i++) {
-            double dx = (double)(r->ch[i] % r->w) * r->sx - e->d.cx;
-            double dy = (double)(r->ch[i] / r->w) * r->sy - e->d.cy;
+            double dx = r->chxy[2 * i] - e->d.cx, dy = r->chxy[2 * i + 1] - e->d.cy;
             if (dx * dx + dy * dy < e->d.r2 + tol)
                 return 1;
         }
@@ -420,6 +420,8 @@ int vt__nnr_begin(struct vt__nnr *r, const vt_delaunay *dt, const double *values
         double x = (double)(ch[i] % w) * sx, y = (double)(ch[i] / w) * sy;
         r->bx0 = x < r->bx0 ? x : r->bx0, r->bx1 = x > r->bx1 ? x : r->bx1;
         r->by0 = y < r->by0 ? y : r->by0, r->by1 = y > r->by1 ? y : r->by1;
+        if (i < 64) /* the positions the search's filter tests, once */
+            r->chxy[2 * i] = x, r->chxy[2 * i + 1] = y;
     }
     if ((st = grow_marks(r, dt->ntri)) != VT_OK || (st = collect(r, dt, values, s, sy)) != VT_OK)
         return st;
