@@ -145,12 +145,23 @@ void vt__nnr_destroy(struct vt__nnr *r)
 }
 
 /* Circumdisk of finite triangle t (disk.h), its kites and rows. */
+static void fill_rest(const vt_delaunay *dt, const double *values, double fref, int32_t t,
+                      uint32_t sy, struct ent *e);
+
 static void fill_ent(const vt_delaunay *dt, const double *values, double fref, int32_t t,
                      uint32_t sy, struct ent *e)
 {
     const uint32_t *v = dt->tri[t].v;
-    int k;
     vt__disk_init(&e->d, dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]]);
+    fill_rest(dt, values, fref, t, sy, e);
+}
+
+/* Everything but the disk (already in e->d): the search fills that first, to test. */
+static void fill_rest(const vt_delaunay *dt, const double *values, double fref, int32_t t,
+                      uint32_t sy, struct ent *e)
+{
+    const uint32_t *v = dt->tri[t].v;
+    int k;
     e->t = t;
     e->wn = e->wd = 0;
     for (k = 0; k < 3; k++) {
@@ -229,7 +240,6 @@ static int collect(struct vt__nnr *r, const vt_delaunay *dt, const double *value
     double fref = values[s];
     int32_t e0, e;
     size_t nstar, i;
-    struct ent tmp;
     int st;
     r->ne = 0;
     if (++r->epoch == 0) {
@@ -250,14 +260,19 @@ static int collect(struct vt__nnr *r, const vt_delaunay *dt, const double *value
             int32_t u = vt__tri_of(dt->tri[r->e[i].t].n[j]);
             if (r->tmark[u] == r->epoch || vt__tri_is_inf(dt, u))
                 continue;
-            fill_ent(dt, values, fref, u, sy, &tmp);
-            r->tmark[u] = r->epoch, r->tidx[u] = UINT32_MAX; /* examined */
-            if (!may_contain(r, nstar, &tmp))
-                continue;
+            const uint32_t *v = dt->tri[u].v;
+            struct ent *c;
+            /* the slot of a candidate, kept only if its circle passes the filter (the
+             * disk first: kites and rows only for the kept ones) */
             if ((st = vt__grow(&r->al, (void **)&r->e, &r->cap_e, r->ne + 1, sizeof *r->e)) !=
                 VT_OK)
                 return st;
-            r->e[r->ne] = tmp;
+            c = &r->e[r->ne];
+            vt__disk_init(&c->d, dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]]);
+            r->tmark[u] = r->epoch, r->tidx[u] = UINT32_MAX; /* examined */
+            if (!may_contain(r, nstar, c))
+                continue;
+            fill_rest(dt, values, fref, u, sy, c);
             r->tidx[u] = (uint32_t)r->ne++;
         }
     }
