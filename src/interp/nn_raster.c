@@ -64,7 +64,8 @@
 struct ent {
     int32_t t;
     int32_t nb[3]; /* entry across edge i (v[i] -> v[i+1]), or -1: no circle to subtract */
-    uint32_t v[3]; /* CCW vertices */
+    uint32_t v[3]; /* CCW vertices (their positions: d.v) */
+    double f[3];   /* their values relative to fref */
     struct vt__disk d;
     double wn, wd;    /* the triangle's kites: value-weighted (relative to fref), plain */
     int64_t rlo, rhi; /* rows the circle can touch */
@@ -144,23 +145,11 @@ void vt__nnr_destroy(struct vt__nnr *r)
     vt__free(&al, r);
 }
 
-/* Circumdisk of finite triangle t (disk.h), its kites and rows. */
-static void fill_rest(const vt_delaunay *dt, const double *values, double fref, int32_t t,
-                      uint32_t sy, struct ent *e);
-
-static void fill_ent(const vt_delaunay *dt, const double *values, double fref, int32_t t,
-                     uint32_t sy, struct ent *e)
+/* Entry e of finite triangle t, whose disk is already in e->d: its kites, relative
+ * values and rows. */
+static void fill_rest(const struct vt__nnr *r, int32_t t, struct ent *e)
 {
-    const uint32_t *v = dt->tri[t].v;
-    vt__disk_init(&e->d, dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]]);
-    fill_rest(dt, values, fref, t, sy, e);
-}
-
-/* Everything but the disk (already in e->d): the search fills that first, to test. */
-static void fill_rest(const vt_delaunay *dt, const double *values, double fref, int32_t t,
-                      uint32_t sy, struct ent *e)
-{
-    const uint32_t *v = dt->tri[t].v;
+    const uint32_t *v = r->dt->tri[t].v;
     int k;
     e->t = t;
     e->wn = e->wd = 0;
@@ -169,10 +158,11 @@ static void fill_rest(const vt_delaunay *dt, const double *values, double fref, 
         double cxk = ((double)e->d.a.x - pk.x) + e->d.ox, cyk = ((double)e->d.a.y - pk.y) + e->d.oy;
         double kite = 0.25 * (cxk * ((double)p2.y - p1.y) - cyk * ((double)p2.x - p1.x));
         e->v[k] = v[k];
+        e->f[k] = r->values[v[k]] - r->fref;
         e->wd += kite;
-        e->wn += (values[v[k]] - fref) * kite;
+        e->wn += e->f[k] * kite;
     }
-    vt__disk_rows(&e->d, sy, &e->rlo, &e->rhi);
+    vt__disk_rows(&e->d, r->sy, &e->rlo, &e->rhi);
     e->xlo = e->d.cx - e->d.rad * (1 + 1e-9) - 1;
     e->xhi = e->d.cx + e->d.rad * (1 + 1e-9) + 1;
 }
@@ -192,16 +182,35 @@ static int grow_marks(struct vt__nnr *r, size_t ntri)
     return VT_OK;
 }
 
-static int push(struct vt__nnr *r, const vt_delaunay *dt, const double *values, double fref,
-                int32_t t, uint32_t sy)
+static int may_contain(const struct vt__nnr *r, size_t nstar, const struct ent *e);
+
+/* Collect finite triangle t as the next entry; with nstar > 0 only if its circle can
+ * contain a changed sample (the disk first: kites and rows only for kept ones). */
+static int add_entry(struct vt__nnr *r, int32_t t, size_t nstar)
 {
+    const uint32_t *v = r->dt->tri[t].v;
+    struct ent *e;
     int st;
     if ((st = vt__grow(&r->al, (void **)&r->e, &r->cap_e, r->ne + 1, sizeof *r->e)) != VT_OK)
         return st;
-    fill_ent(dt, values, fref, t, sy, &r->e[r->ne]);
-    r->tmark[t] = r->epoch, r->tidx[t] = (uint32_t)r->ne;
-    r->ne++;
+    e = &r->e[r->ne];
+    vt__disk_init(&e->d, r->dt->pts[v[0]], r->dt->pts[v[1]], r->dt->pts[v[2]]);
+    r->tmark[t] = r->epoch, r->tidx[t] = UINT32_MAX; /* examined */
+    if (nstar > 0 && !may_contain(r, nstar, e))
+        return VT_OK;
+    fill_rest(r, t, e);
+    r->tidx[t] = (uint32_t)r->ne++;
     return VT_OK;
+}
+
+/* A new search: every triangle unmarked. */
+static void new_search(struct vt__nnr *r)
+{
+    r->ne = 0;
+    if (++r->epoch == 0) {
+        memset(r->tmark, 0, r->cap_t * sizeof *r->tmark);
+        r->epoch = 1;
+    }
 }
 
 /* Can circle e contain a sample of the change set?  Conservative (margins far above
@@ -234,22 +243,17 @@ static int may_contain(const struct vt__nnr *r, size_t nstar, const struct ent *
 }
 
 /* The triangles whose circles can contain a sample of the change set. */
-static int collect(struct vt__nnr *r, const vt_delaunay *dt, const double *values, uint32_t s,
-                   uint32_t sy)
+static int collect(struct vt__nnr *r, uint32_t s)
 {
-    double fref = values[s];
+    const vt_delaunay *dt = r->dt;
     int32_t e0, e;
     size_t nstar, i;
     int st;
-    r->ne = 0;
-    if (++r->epoch == 0) {
-        memset(r->tmark, 0, r->cap_t * sizeof *r->tmark);
-        r->epoch = 1;
-    }
+    new_search(r);
     e0 = e = dt->vedge[s];
     do {
         int32_t t = vt__tri_of(e);
-        if (!vt__tri_is_inf(dt, t) && (st = push(r, dt, values, fref, t, sy)) != VT_OK)
+        if (!vt__tri_is_inf(dt, t) && (st = add_entry(r, t, 0)) != VT_OK)
             return st;
         e = vt__he_rot_ccw(dt, e);
     } while (e != e0);
@@ -258,40 +262,22 @@ static int collect(struct vt__nnr *r, const vt_delaunay *dt, const double *value
         int j;
         for (j = 0; j < 3; j++) {
             int32_t u = vt__tri_of(dt->tri[r->e[i].t].n[j]);
-            if (r->tmark[u] == r->epoch || vt__tri_is_inf(dt, u))
-                continue;
-            const uint32_t *v = dt->tri[u].v;
-            struct ent *c;
-            /* the slot of a candidate, kept only if its circle passes the filter (the
-             * disk first: kites and rows only for the kept ones) */
-            if ((st = vt__grow(&r->al, (void **)&r->e, &r->cap_e, r->ne + 1, sizeof *r->e)) !=
-                VT_OK)
+            if (r->tmark[u] != r->epoch && !vt__tri_is_inf(dt, u) &&
+                (st = add_entry(r, u, nstar)) != VT_OK)
                 return st;
-            c = &r->e[r->ne];
-            vt__disk_init(&c->d, dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]]);
-            r->tmark[u] = r->epoch, r->tidx[u] = UINT32_MAX; /* examined */
-            if (!may_contain(r, nstar, c))
-                continue;
-            fill_rest(dt, values, fref, u, sy, c);
-            r->tidx[u] = (uint32_t)r->ne++;
         }
     }
     return VT_OK;
 }
 
 /* Every finite triangle (a whole-grid evaluation). */
-static int collect_all(struct vt__nnr *r, const vt_delaunay *dt, const double *values, uint32_t sy)
+static int collect_all(struct vt__nnr *r)
 {
     size_t t;
     int st;
-    r->ne = 0;
-    if (++r->epoch == 0) {
-        memset(r->tmark, 0, r->cap_t * sizeof *r->tmark);
-        r->epoch = 1;
-    }
-    for (t = 0; t < dt->ntri; t++)
-        if (!vt__tri_is_inf(dt, (int32_t)t) &&
-            (st = push(r, dt, values, r->fref, (int32_t)t, sy)) != VT_OK)
+    new_search(r);
+    for (t = 0; t < r->dt->ntri; t++)
+        if (!vt__tri_is_inf(r->dt, (int32_t)t) && (st = add_entry(r, (int32_t)t, 0)) != VT_OK)
             return st;
     return VT_OK;
 }
@@ -339,6 +325,20 @@ VT__VECTOR_CLONES static void add_tri(double *restrict nacc, double *restrict da
     }
 }
 
+/* Boundary edge a -> b's terms at q: A = a - q = (ax, ay), B = b - q = (bx, by),
+ * (abx, aby) = a - b; value-weighted (fa, fb relative values) into *tn, plain into
+ * *td.  The one copy of the arithmetic, for the row and the sample-by-sample paths
+ * alike (their bits must agree). */
+static inline void edge_term(double ax, double ay, double bx, double by, double abx, double aby,
+                             double fa, double fb, double *tn, double *td)
+{
+    double X = ax * by - ay * bx;
+    double da = ax * abx + ay * aby, db = -(bx * abx + by * aby);
+    double aa = ax * ax + ay * ay, bb = bx * bx + by * by, inv = 0.5 / X;
+    double ta = 0.25 * (bb * da * inv - X), tb = 0.25 * (aa * db * inv - X);
+    *tn = fa * ta + fb * tb, *td = ta + tb;
+}
+
 /* Add boundary edge a -> b's terms to the samples of columns lo..hi on row y. */
 VT__VECTOR_CLONES static void add_edge(double *restrict nacc, double *restrict dacc,
                                        const struct run *rn, size_t nr, int64_t lo, int64_t hi,
@@ -353,32 +353,36 @@ VT__VECTOR_CLONES static void add_edge(double *restrict nacc, double *restrict d
         double ax0 = a.x - (double)(c0 * sx), bx0 = b.x - (double)(c0 * sx), step = sx;
         for (i = 0; i <= c1 - c0; i++) {
             /* a.x - x and b.x - x for x = (c0 + i) sx: integers, exact either way */
-            double ax = ax0 - (double)i * step, bx = bx0 - (double)i * step;
-            double X = ax * by - ay * bx;
-            double da = ax * abx + ay * aby, db = -(bx * abx + by * aby);
-            double aa = ax * ax + ay * ay, bb = bx * bx + by * by, inv = 0.5 / X;
-            double ta = 0.25 * (bb * da * inv - X), tb = 0.25 * (aa * db * inv - X);
-            pn[i] += fa * ta + fb * tb, pd[i] += ta + tb;
+            double tn, td;
+            edge_term(ax0 - (double)i * step, ay, bx0 - (double)i * step, by, abx, aby, fa, fb, &tn,
+                      &td);
+            pn[i] += tn, pd[i] += td;
         }
     }
+}
+
+/* A fresh stamp for a worker's row (or sample); on wrap-around every entry's is reset. */
+static uint32_t next_stamp(const struct vt__nnr *r, struct work *wk)
+{
+    size_t i;
+    if (++wk->rowstamp == 0) {
+        for (i = 0; i < r->ne; i++)
+            wk->rc[i].stamp = 0;
+        wk->rowstamp = 1;
+    }
+    return wk->rowstamp;
 }
 
 /* Every term of every collected triangle on row `row`, whose samples are the runs. */
 static void do_row(const struct vt__nnr *r, struct work *wk, int64_t row, const struct run *rn,
                    size_t nr)
 {
-    const vt_delaunay *dt = r->dt;
     int64_t y = row * r->sy, cmin = rn[0].c0, cmax = rn[nr - 1].c1;
     double xmin = (double)(cmin * r->sx), xmax = (double)(cmax * r->sx);
     double *nacc = wk->acc, *dacc = wk->acc + wk->nacc;
-    uint32_t st = ++wk->rowstamp, sx = r->sx, *act = wk->act;
+    uint32_t st = next_stamp(r, wk), sx = r->sx, *act = wk->act;
     struct rowcols *rc = wk->rc;
     size_t i, a, nact = 0;
-    if (st == 0) {
-        for (i = 0; i < r->ne; i++)
-            rc[i].stamp = 0;
-        st = wk->rowstamp = 1;
-    }
     for (i = 0; i < r->ne; i++) {
         const struct ent *e = &r->e[i];
         double dx, dy;
@@ -403,9 +407,8 @@ static void do_row(const struct vt__nnr *r, struct work *wk, int64_t row, const 
         int j;
         add_tri(nacc, dacc, rn, nr, lo, hi, e->wn, e->wd);
         for (j = 0; j < 3; j++) {
-            uint32_t va = e->v[j], vb = e->v[(j + 1) % 3];
-            struct vt__pt pa = dt->pts[va], pb = dt->pts[vb];
-            double fa = r->values[va] - r->fref, fb = r->values[vb] - r->fref;
+            struct vt__pt pa = e->d.v[j], pb = e->d.v[(j + 1) % 3];
+            double fa = e->f[j], fb = e->f[(j + 1) % 3];
             const struct rowcols *n = e->nb[j] >= 0 ? &rc[e->nb[j]] : NULL;
             if (!n || n->stamp != st || n->lo > n->hi || n->hi < lo || n->lo > hi) {
                 add_edge(nacc, dacc, rn, nr, lo, hi, pa, pb, fa, fb, (double)y, sx);
@@ -438,7 +441,7 @@ int vt__nnr_begin(struct vt__nnr *r, const vt_delaunay *dt, const double *values
         if (i < 64) /* the positions the search's filter tests, once */
             r->chxy[2 * i] = x, r->chxy[2 * i + 1] = y;
     }
-    if ((st = grow_marks(r, dt->ntri)) != VT_OK || (st = collect(r, dt, values, s, sy)) != VT_OK)
+    if ((st = grow_marks(r, dt->ntri)) != VT_OK || (st = collect(r, s)) != VT_OK)
         return st;
     return finish_begin(r, dt);
 }
@@ -452,7 +455,7 @@ int vt__nnr_begin_all(struct vt__nnr *r, const vt_delaunay *dt, const double *va
     r->dt = dt, r->values = values, r->w = w, r->sx = sx, r->sy = sy;
     r->fref = values[0];
     r->ch = NULL, r->nch = 0;
-    if ((st = grow_marks(r, dt->ntri)) != VT_OK || (st = collect_all(r, dt, values, sy)) != VT_OK)
+    if ((st = grow_marks(r, dt->ntri)) != VT_OK || (st = collect_all(r)) != VT_OK)
         return st;
     return finish_begin(r, dt);
 }
@@ -464,18 +467,12 @@ int vt__nnr_begin_all(struct vt__nnr *r, const vt_delaunay *dt, const double *va
  * distance filter far above the rounding, the exact incircle test inside it). */
 static void eval_point(const struct vt__nnr *r, struct work *wk, uint32_t k, double *pn, double *pd)
 {
-    const vt_delaunay *dt = r->dt;
     int64_t row = k / r->w, x = (int64_t)(k % r->w) * r->sx, y = row * r->sy;
     double xd = (double)x, yd = (double)y, nacc = 0, dacc = 0;
-    uint32_t st = ++wk->rowstamp, *act = wk->act;
+    uint32_t st = next_stamp(r, wk), *act = wk->act;
     struct rowcols *rc = wk->rc;
     struct vt__pt q;
     size_t i, a, nact = 0;
-    if (st == 0) {
-        for (i = 0; i < r->ne; i++)
-            rc[i].stamp = 0;
-        st = wk->rowstamp = 1;
-    }
     q.x = (int32_t)x, q.y = (int32_t)y;
     for (i = 0; i < r->ne; i++) {
         const struct ent *e = &r->e[i];
@@ -495,20 +492,13 @@ static void eval_point(const struct vt__nnr *r, struct work *wk, uint32_t k, dou
         int j;
         nacc += e->wn, dacc += e->wd;
         for (j = 0; j < 3; j++) {
-            uint32_t va = e->v[j], vb = e->v[(j + 1) % 3];
-            struct vt__pt pa = dt->pts[va], pb = dt->pts[vb];
-            double fa = r->values[va] - r->fref, fb = r->values[vb] - r->fref;
-            double ay = pa.y - yd, by = pb.y - yd, abx = (double)pa.x - pb.x;
-            double aby = (double)pa.y - pb.y, ax, bx, X, da, db, aa, bb, inv, ta, tb;
+            struct vt__pt pa = e->d.v[j], pb = e->d.v[(j + 1) % 3];
+            double tn, td;
             if (e->nb[j] >= 0 && rc[e->nb[j]].stamp == st)
                 continue; /* an interior edge of this sample's cavity */
-            /* add_edge's arithmetic, term for term */
-            ax = pa.x - xd, bx = pb.x - xd;
-            X = ax * by - ay * bx;
-            da = ax * abx + ay * aby, db = -(bx * abx + by * aby);
-            aa = ax * ax + ay * ay, bb = bx * bx + by * by, inv = 0.5 / X;
-            ta = 0.25 * (bb * da * inv - X), tb = 0.25 * (aa * db * inv - X);
-            nacc += fa * ta + fb * tb, dacc += ta + tb;
+            edge_term(pa.x - xd, pa.y - yd, pb.x - xd, pb.y - yd, (double)pa.x - pb.x,
+                      (double)pa.y - pb.y, e->f[j], e->f[(j + 1) % 3], &tn, &td);
+            nacc += tn, dacc += td;
         }
     }
     *pn = nacc, *pd = dacc;
