@@ -11,7 +11,8 @@
  * from-scratch Sibson evaluation over the current sites: bit for bit for scattered
  * samples; for grids, whose change sets are evaluated row by row from per-triangle
  * and per-edge terms (the same areas grouped differently, several times faster),
- * to rounding - within 2^-36 of (max |f| + amplitude), observed a few ulps.
+ * to rounding - within 2^-36 of (max |f| + amplitude + quant_step), observed a few
+ * ulps.
  *
  * Tiles and ties: tile T_j = the samples whose nearest site is j, ties to the site
  * with the lexicographically smallest lattice position.  In a tile, the sample with

@@ -586,15 +586,11 @@ static int eval_samples(vt_hierarchy *h, const uint32_t *ks, size_t n,
     return VT_OK;
 }
 
-/* A chunk of interior grid samples for the local-term evaluator's workers. */
-struct nnr_batch {
-    vt_hierarchy *h;
-};
-
+/* A range of the chunk of interior grid samples in h->rks, for a worker (ctx = h). */
 static int nnr_range(void *ctx, unsigned worker, size_t begin, size_t end)
 {
-    struct nnr_batch *b = ctx;
-    return vt__nnr_eval(b->h->nnr, worker, b->h->rks + begin, end - begin, b->h->qval + begin);
+    vt_hierarchy *h = ctx;
+    return vt__nnr_eval(h->nnr, worker, h->rks + begin, end - begin, h->qval + begin);
 }
 
 #define NNR_MIN_PER_THREAD 512 /* samples below which a helper is not worth waking */
@@ -606,7 +602,6 @@ static int nnr_range(void *ctx, unsigned worker, size_t begin, size_t end)
 static int eval_grid(vt_hierarchy *h, const uint32_t *ks, size_t n,
                      void (*fn)(vt_hierarchy *, uint32_t, double))
 {
-    struct nnr_batch b;
     size_t at, j, c = n < EVAL_CHUNK ? n : EVAL_CHUNK;
     int r;
     if ((r = grow_queries(h, c)) != VT_OK ||
@@ -624,8 +619,7 @@ static int eval_grid(vt_hierarchy *h, const uint32_t *ks, size_t n,
             else
                 h->oks[no++] = k;
         }
-        b.h = h;
-        if ((r = vt__pool_run(h->pool, nr, NNR_MIN_PER_THREAD, nnr_range, &b)) != VT_OK)
+        if ((r = vt__pool_run(h->pool, nr, NNR_MIN_PER_THREAD, nnr_range, h)) != VT_OK)
             return r;
         for (j = 0; j < nr; j++)
             fn(h, h->rks[j], h->qval[j]);
@@ -1181,9 +1175,10 @@ int vt_hierarchy_tiles(const vt_hierarchy *h, struct vt_tile *out, size_t cap, s
 /* How far a stored value may be from a from-scratch canonical evaluation.  Grid
  * change sets are evaluated by local terms (nn_raster.c), which sum the same areas
  * grouped differently: the two agree to rounding, a few units in the last place of
- * the heights' scale (at most 2e-6 of this bound across the test suite), far below
- * any height resolution (float32 input: 2^-24).  Scattered samples use the canonical
- * evaluator itself and agree bit for bit. */
+ * the values' scale (test_nn_raster: at most 7e-16 of it, 5e-5 of this bound), far
+ * below any height resolution (float32 input: 2^-24).  The scale counts the height
+ * step: quantised site values can lie up to a step away from the samples.  Scattered
+ * samples use the canonical evaluator itself and agree bit for bit. */
 static double verify_tolerance(const vt_hierarchy *h)
 {
     double m = fabs(h->zmin) > fabs(h->zmax) ? fabs(h->zmin) : fabs(h->zmax);

@@ -414,7 +414,7 @@ static int visit_box(vt_samples *S, const vt_delaunay *dt, uint32_t site, const 
 /* (a) strictly inside the circumcircle of created triangle v: the new site is a
  * natural neighbour, so an interior sample's value changes; any sample's owner may.
  * Scattered samples are tested one by one (in_circle_fn), grids row by row
- * (grid_disk). */
+ * (grid_star). */
 static int check_owner(vt_samples *S, const vt_delaunay *dt, uint32_t site, uint32_t k)
 {
     return owner_check(S, dt, site, k, 1);
