@@ -326,18 +326,33 @@ VT__VECTOR_CLONES static void add_tri(double *restrict nacc, double *restrict da
 }
 
 /* Boundary edge a -> b's terms at q: A = a - q = (ax, ay), B = b - q = (bx, by),
- * (abx, aby) = a - b; value-weighted (fa, fb relative values) into *tn, plain into
- * *td.  The one copy of the arithmetic, for the row and the sample-by-sample paths
- * alike (their bits must agree). */
+ * (abx, aby) = a - b; value-weighted (fa, fb relative values) into tn, plain into td,
+ * all of type T: double, or a vector of doubles (the operators act lane by lane, a
+ * scalar operand on every lane).  The one copy of the arithmetic, for the rows'
+ * vector and scalar loops and the sample-by-sample path alike (their bits must
+ * agree). */
+#define EDGE_TERM(T, ax, ay, bx, by, abx, aby, fa, fb, tn, td)                                     \
+    do {                                                                                           \
+        T X_ = (ax) * (by) - (ay) * (bx);                                                          \
+        T da_ = (ax) * (abx) + (ay) * (aby), db_ = -((bx) * (abx) + (by) * (aby));                 \
+        T aa_ = (ax) * (ax) + (ay) * (ay), bb_ = (bx) * (bx) + (by) * (by), inv_ = 0.5 / X_;       \
+        T ta_ = 0.25 * (bb_ * da_ * inv_ - X_), tb_ = 0.25 * (aa_ * db_ * inv_ - X_);              \
+        (tn) = (fa)*ta_ + (fb)*tb_, (td) = ta_ + tb_;                                              \
+    } while (0)
+
 static inline void edge_term(double ax, double ay, double bx, double by, double abx, double aby,
                              double fa, double fb, double *tn, double *td)
 {
-    double X = ax * by - ay * bx;
-    double da = ax * abx + ay * aby, db = -(bx * abx + by * aby);
-    double aa = ax * ax + ay * ay, bb = bx * bx + by * by, inv = 0.5 / X;
-    double ta = 0.25 * (bb * da * inv - X), tb = 0.25 * (aa * db * inv - X);
-    *tn = fa * ta + fb * tb, *td = ta + tb;
+    EDGE_TERM(double, ax, ay, bx, by, abx, aby, fa, fb, *tn, *td);
 }
+
+/* GCC's and clang's vector extension: four doubles, one ymm register in the AVX2
+ * clone, two SSE2 registers in the baseline one.  The compilers do not vectorise the
+ * row loop by themselves (the column offsets are integers converted per lane). */
+#if defined(__GNUC__) || defined(__clang__)
+typedef double v4d __attribute__((vector_size(32)));
+#define VT__HAVE_V4D 1
+#endif
 
 /* Add boundary edge a -> b's terms to the samples of columns lo..hi on row y. */
 VT__VECTOR_CLONES static void add_edge(double *restrict nacc, double *restrict dacc,
@@ -346,13 +361,26 @@ VT__VECTOR_CLONES static void add_edge(double *restrict nacc, double *restrict d
                                        double y, uint32_t sx)
 {
     double ay = a.y - y, by = b.y - y, abx = (double)a.x - b.x, aby = (double)a.y - b.y;
+    double step = sx;
     size_t k;
     for (k = 0; k < nr; k++) {
-        int64_t c0 = lo > rn[k].c0 ? lo : rn[k].c0, c1 = hi < rn[k].c1 ? hi : rn[k].c1, i;
+        int64_t c0 = lo > rn[k].c0 ? lo : rn[k].c0, c1 = hi < rn[k].c1 ? hi : rn[k].c1;
         double *pn = nacc + rn[k].p0 + (c0 - rn[k].c0), *pd = dacc + rn[k].p0 + (c0 - rn[k].c0);
-        double ax0 = a.x - (double)(c0 * sx), bx0 = b.x - (double)(c0 * sx), step = sx;
-        for (i = 0; i <= c1 - c0; i++) {
-            /* a.x - x and b.x - x for x = (c0 + i) sx: integers, exact either way */
+        double ax0 = a.x - (double)(c0 * sx), bx0 = b.x - (double)(c0 * sx);
+        int64_t i = 0, m = c1 - c0 + 1;
+        /* a.x - x and b.x - x for x = (c0 + i) sx are integers below 2^53: exact,
+         * however the offset i sx is formed */
+#ifdef VT__HAVE_V4D
+        const v4d lane = { 0, 1, 2, 3 };
+        for (; i + 4 <= m; i += 4) {
+            v4d off = ((double)i + lane) * step, vax = ax0 - off, vbx = bx0 - off, tn, td, vn, vd;
+            EDGE_TERM(v4d, vax, ay, vbx, by, abx, aby, fa, fb, tn, td);
+            memcpy(&vn, pn + i, sizeof vn), memcpy(&vd, pd + i, sizeof vd);
+            vn += tn, vd += td;
+            memcpy(pn + i, &vn, sizeof vn), memcpy(pd + i, &vd, sizeof vd);
+        }
+#endif
+        for (; i < m; i++) {
             double tn, td;
             edge_term(ax0 - (double)i * step, ay, bx0 - (double)i * step, by, abx, aby, fa, fb, &tn,
                       &td);
