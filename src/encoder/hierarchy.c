@@ -84,6 +84,9 @@ struct vt_hierarchy {
     struct vt__nnr *nnr; /* grids: change sets evaluated by local terms (nn_raster.c) */
     uint32_t *rks, *oks; /* scratch: a chunk of a change set split for nnr / the pool */
     size_t cap_rks, cap_oks;
+    size_t *cuts; /* scratch: rks's blocks for the pool's stream */
+    size_t cap_cuts;
+    void (*digest)(vt_hierarchy *, uint32_t, double); /* what the stream's values go to */
 
     double *vals;          /* per site value */
     uint32_t *site_sample; /* per site sample */
@@ -128,6 +131,7 @@ void vt_hierarchy_destroy(vt_hierarchy *h)
         return;
     al = h->al;
     vt__pool_destroy(h->pool);
+    vt__free(&h->al, h->cuts);
     vt__nnr_destroy(h->nnr);
     vt__free(&al, h->rks);
     vt__free(&al, h->oks);
@@ -593,7 +597,19 @@ static int nnr_range(void *ctx, unsigned worker, size_t begin, size_t end)
     return vt__nnr_eval(h->nnr, worker, h->rks + begin, end - begin, h->qval + begin);
 }
 
-#define NNR_MIN_PER_THREAD 512 /* samples below which a helper is not worth waking */
+/* The values of a finished block of h->rks, to h->digest (ctx = h). */
+static void digest_range(void *ctx, size_t begin, size_t end)
+{
+    vt_hierarchy *h = ctx;
+    size_t j;
+    for (j = begin; j < end; j++)
+        h->digest(h, h->rks[j], h->qval[j]);
+}
+
+/* Samples per block of the evaluation stream: small enough that the serial digest
+ * of one block overlaps the next block's evaluation on the helpers, large enough
+ * that the per-row set-up (a pass over the collected triangles) is shared. */
+#define NNR_BLOCK 384
 
 /* Values at samples ks[0..n) after vt__nnr_begin(_all) succeeded: the interior
  * samples (not at a site) through the local-term evaluator on the pool's threads,
@@ -609,7 +625,7 @@ static int eval_grid(vt_hierarchy *h, const uint32_t *ks, size_t n,
         (r = vt__grow(&h->al, (void **)&h->oks, &h->cap_oks, c, sizeof *h->oks)) != VT_OK)
         return r;
     for (at = 0; at < n; at += EVAL_CHUNK) {
-        size_t m = n - at < EVAL_CHUNK ? n - at : EVAL_CHUNK, nr = 0, no = 0;
+        size_t m = n - at < EVAL_CHUNK ? n - at : EVAL_CHUNK, nr = 0, no = 0, nb;
         for (j = 0; j < m; j++) {
             uint32_t k = ks[at + j];
             if (h->is_site[k]) /* Sibson at a site is its value, exactly (weight 1) */
@@ -619,10 +635,19 @@ static int eval_grid(vt_hierarchy *h, const uint32_t *ks, size_t n,
             else
                 h->oks[no++] = k;
         }
-        if ((r = vt__pool_run(h->pool, nr, NNR_MIN_PER_THREAD, nnr_range, h)) != VT_OK)
+        /* blocks of whole rows (a row split in two would be set up twice) */
+        if ((r = vt__grow(&h->al, (void **)&h->cuts, &h->cap_cuts, nr / NNR_BLOCK + 2,
+                          sizeof *h->cuts)) != VT_OK)
             return r;
-        for (j = 0; j < nr; j++)
-            fn(h, h->rks[j], h->qval[j]);
+        nb = 0, h->cuts[0] = 0;
+        for (j = 1; j < nr; j++)
+            if (j - h->cuts[nb] >= NNR_BLOCK && h->rks[j] / h->w != h->rks[j - 1] / h->w)
+                h->cuts[++nb] = j;
+        h->cuts[++nb] = nr;
+        h->digest = fn;
+        if (nr > 0 &&
+            (r = vt__pool_stream(h->pool, h->cuts, nb, nnr_range, digest_range, h)) != VT_OK)
+            return r;
         if ((r = eval_samples(h, h->oks, no, fn)) != VT_OK)
             return r;
     }

@@ -18,6 +18,23 @@
 #include <string.h>
 #include <time.h>
 
+/* Helgrind knows mutexes and condition variables, not C11 atomics: where the spin
+ * paths synchronise by an atomic alone, tell it (client requests, a few no-op
+ * instructions outside valgrind; absent without valgrind's headers). */
+#if defined(__has_include)
+#if __has_include(<valgrind/helgrind.h>)
+#include <valgrind/helgrind.h>
+#define VT__HAPPENS_BEFORE(a) ANNOTATE_HAPPENS_BEFORE(a)
+#define VT__HAPPENS_AFTER(a) ANNOTATE_HAPPENS_AFTER(a)
+#define VT__ATOMIC_VARIABLE(a, len) VALGRIND_HG_DISABLE_CHECKING(a, len) /* not a race */
+#endif
+#endif
+#ifndef VT__HAPPENS_BEFORE
+#define VT__HAPPENS_BEFORE(a) ((void)0)
+#define VT__HAPPENS_AFTER(a) ((void)0)
+#define VT__ATOMIC_VARIABLE(a, len) ((void)0)
+#endif
+
 #include "common/alloc.h"
 
 #define MAX_THREADS 16
@@ -28,6 +45,20 @@ struct job {
     void *ctx;
     size_t begin, end;
     int status;
+    int stream; /* take blocks of the pool's stream instead of [begin, end) */
+};
+
+/* The job of vt__pool_stream, shared by its workers. */
+struct stream {
+    const size_t *cut;
+    size_t nb;
+    vt__pool_fn fn;
+    void *ctx;
+    atomic_size_t next; /* the next block nobody took */
+    atomic_int failed;  /* the first failing status, 0 while none */
+    atomic_uint *done;  /* [cap_done] block b finished when done[b] == stamp */
+    size_t cap_done;
+    unsigned stamp;
 };
 
 /* The Sibson batch of vt__pool_eval as a range function. */
@@ -57,10 +88,37 @@ struct vt__pool {
     unsigned active;     /* helpers taking part in this batch */
     atomic_uint pending; /* of those, still working (read without mu while spinning) */
     int quit;
+    struct stream st;
 };
 
-static int run_job(struct job *j, unsigned worker)
+/* Run the stream's block b on this worker and publish it (release: the consumer
+ * reads what fn wrote once it sees the stamp). */
+static void stream_block(struct stream *s, unsigned worker, size_t b)
 {
+    int r = VT_OK, none = 0;
+    if (atomic_load_explicit(&s->failed, memory_order_relaxed) == 0)
+        r = s->fn(s->ctx, worker, s->cut[b], s->cut[b + 1]);
+    if (r != VT_OK)
+        atomic_compare_exchange_strong(&s->failed, &none, r);
+    VT__HAPPENS_BEFORE(&s->done[b]);
+    atomic_store_explicit(&s->done[b], s->stamp, memory_order_release);
+}
+
+/* A helper's share of a stream: blocks until none is left. */
+static int stream_work(struct stream *s, unsigned worker)
+{
+    for (;;) {
+        size_t b = atomic_fetch_add_explicit(&s->next, 1, memory_order_relaxed);
+        if (b >= s->nb)
+            return VT_OK;
+        stream_block(s, worker, b);
+    }
+}
+
+static int run_job(struct vt__pool *p, struct job *j, unsigned worker)
+{
+    if (j->stream)
+        return stream_work(&p->st, worker);
     return j->fn(j->ctx, worker, j->begin, j->end);
 }
 
@@ -130,13 +188,15 @@ static void *helper_main(void *arg)
             return NULL;
         }
         seen = atomic_load(&p->gen);
+        VT__HAPPENS_AFTER(&p->gen);
         take = h->k < p->active + 1; /* helper k serves job k when k <= active */
         pthread_mutex_unlock(&p->mu);
         if (!take)
             continue;
-        p->jobs[h->k].status = run_job(&p->jobs[h->k], h->k);
+        p->jobs[h->k].status = run_job(p, &p->jobs[h->k], h->k);
         /* the last one out signals under mu: the caller tests pending under mu before
          * it sleeps, so the wake-up cannot fall between its test and its wait */
+        VT__HAPPENS_BEFORE(&p->pending);
         if (atomic_fetch_sub_explicit(&p->pending, 1, memory_order_acq_rel) == 1) {
             pthread_mutex_lock(&p->mu);
             pthread_cond_signal(&p->done);
@@ -165,6 +225,7 @@ void vt__pool_destroy(struct vt__pool *p)
     pthread_cond_destroy(&p->go);
     pthread_cond_destroy(&p->done);
     al = p->al;
+    vt__free(&al, p->st.done);
     vt__free(&al, p);
 }
 
@@ -187,6 +248,10 @@ int vt__pool_create(const vt_delaunay *dt, unsigned nthreads, const struct vt_al
     memset(p, 0, sizeof *p);
     atomic_init(&p->gen, 0);
     atomic_init(&p->pending, 0);
+    VT__ATOMIC_VARIABLE(&p->gen, sizeof p->gen);
+    VT__ATOMIC_VARIABLE(&p->pending, sizeof p->pending);
+    VT__ATOMIC_VARIABLE(&p->st.next, sizeof p->st.next);
+    VT__ATOMIC_VARIABLE(&p->st.failed, sizeof p->st.failed);
     p->al = al;
     pthread_mutex_init(&p->mu, NULL);
     pthread_cond_init(&p->go, NULL);
@@ -213,6 +278,29 @@ unsigned vt__pool_threads(const struct vt__pool *p)
     return 1 + p->nstarted;
 }
 
+/* Wake helpers 1..nh for the jobs set up in p->jobs (and p->st). */
+static void start_helpers(struct vt__pool *p, unsigned nh)
+{
+    pthread_mutex_lock(&p->mu);
+    p->active = nh;
+    atomic_store(&p->pending, nh);
+    VT__HAPPENS_BEFORE(&p->gen);
+    atomic_fetch_add_explicit(&p->gen, 1, memory_order_release);
+    pthread_cond_broadcast(&p->go);
+    pthread_mutex_unlock(&p->mu);
+}
+
+/* Until every helper of the batch is done: spin a while, then sleep. */
+static void wait_helpers(struct vt__pool *p)
+{
+    spin_until_zero(&p->pending);
+    pthread_mutex_lock(&p->mu);
+    while (atomic_load_explicit(&p->pending, memory_order_acquire))
+        pthread_cond_wait(&p->done, &p->mu);
+    pthread_mutex_unlock(&p->mu);
+    VT__HAPPENS_AFTER(&p->pending);
+}
+
 int vt__pool_run(struct vt__pool *p, size_t n, size_t min_per_thread, vt__pool_fn fn, void *ctx)
 {
     unsigned use = 1 + p->nstarted, k;
@@ -223,30 +311,89 @@ int vt__pool_run(struct vt__pool *p, size_t n, size_t min_per_thread, vt__pool_f
     chunk = (n + use - 1) / use;
     for (k = 0; k < use; k++) {
         struct job *j = &p->jobs[k];
-        j->fn = fn, j->ctx = ctx;
+        j->fn = fn, j->ctx = ctx, j->stream = 0;
         j->begin = k * chunk < n ? k * chunk : n;
         j->end = (k + 1) * chunk < n ? (k + 1) * chunk : n;
         j->status = VT_OK;
     }
+    if (use > 1)
+        start_helpers(p, use - 1);
+    r = run_job(p, &p->jobs[0], 0);
     if (use > 1) {
-        pthread_mutex_lock(&p->mu);
-        p->active = use - 1;
-        atomic_store(&p->pending, use - 1);
-        atomic_fetch_add_explicit(&p->gen, 1, memory_order_release);
-        pthread_cond_broadcast(&p->go);
-        pthread_mutex_unlock(&p->mu);
-    }
-    r = run_job(&p->jobs[0], 0);
-    if (use > 1) {
-        spin_until_zero(&p->pending);
-        pthread_mutex_lock(&p->mu);
-        while (atomic_load_explicit(&p->pending, memory_order_acquire))
-            pthread_cond_wait(&p->done, &p->mu);
-        pthread_mutex_unlock(&p->mu);
+        wait_helpers(p);
         for (k = 1; k < use && r == VT_OK; k++)
             r = p->jobs[k].status;
     }
     return r;
+}
+
+/* Pause between polls of a flag another core is about to set. */
+static inline void cpu_relax(void)
+{
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
+}
+
+int vt__pool_stream(struct vt__pool *p, const size_t *cut, size_t nb, vt__pool_fn fn,
+                    vt__pool_consume_fn consume, void *ctx)
+{
+    struct stream *s = &p->st;
+    unsigned use = 1 + p->nstarted, k;
+    size_t c = 0;
+    int r;
+    if (nb < 2 || use == 1) { /* nothing to overlap: block, digest, block, ... */
+        for (c = 0; c < nb; c++) {
+            if ((r = fn(ctx, 0, cut[c], cut[c + 1])) != VT_OK)
+                return r;
+            consume(ctx, cut[c], cut[c + 1]);
+        }
+        return VT_OK;
+    }
+    if (nb > s->cap_done) {
+        size_t old = s->cap_done, i;
+        if ((r = vt__grow(&p->al, (void **)&s->done, &s->cap_done, nb, sizeof *s->done)) != VT_OK)
+            return r;
+        for (i = old; i < s->cap_done; i++)
+            atomic_init(&s->done[i], 0);
+        VT__ATOMIC_VARIABLE(s->done, s->cap_done * sizeof *s->done);
+    }
+    if (++s->stamp == 0) { /* wrap-around: no block may look finished */
+        for (c = 0; c < s->cap_done; c++)
+            atomic_store_explicit(&s->done[c], 0, memory_order_relaxed);
+        s->stamp = 1, c = 0;
+    }
+    s->cut = cut, s->nb = nb, s->fn = fn, s->ctx = ctx;
+    atomic_store_explicit(&s->next, 0, memory_order_relaxed);
+    atomic_store_explicit(&s->failed, 0, memory_order_relaxed);
+    if (use - 1 > nb - 1)
+        use = (unsigned)nb; /* a helper per block beyond the caller's first, at most */
+    for (k = 1; k < use; k++)
+        p->jobs[k].stream = 1, p->jobs[k].status = VT_OK;
+    start_helpers(p, use - 1); /* publishes the stream (release) */
+    while (c < nb) {
+        size_t b;
+        if (atomic_load_explicit(&s->done[c], memory_order_acquire) == s->stamp) {
+            VT__HAPPENS_AFTER(&s->done[c]);
+            if (atomic_load_explicit(&s->failed, memory_order_relaxed) != 0)
+                break;
+            consume(ctx, cut[c], cut[c + 1]);
+            c++;
+            continue;
+        }
+        b = atomic_fetch_add_explicit(&s->next, 1, memory_order_relaxed);
+        if (b < nb) {
+            stream_block(s, 0, b);
+            continue;
+        }
+        while (atomic_load_explicit(&s->done[c], memory_order_acquire) != s->stamp)
+            cpu_relax(); /* a helper is on block c: a few microseconds; then the
+                            next turn consumes it */
+    }
+    /* after a failure: no block is started any more; let the running ones end */
+    atomic_store_explicit(&s->next, nb, memory_order_relaxed);
+    wait_helpers(p);
+    return atomic_load_explicit(&s->failed, memory_order_relaxed);
 }
 
 int vt__pool_eval(struct vt__pool *p, const double *values, size_t n, const double *xy, double *out)

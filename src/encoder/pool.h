@@ -31,4 +31,15 @@ unsigned vt__pool_threads(const struct vt__pool *p);
 typedef int (*vt__pool_fn)(void *ctx, unsigned worker, size_t begin, size_t end);
 int vt__pool_run(struct vt__pool *p, size_t n, size_t min_per_thread, vt__pool_fn fn, void *ctx);
 
+/* Blocks b = [cut[b], cut[b + 1]) of a job, b < nb, in the order of b: every thread
+ * takes the next untaken block and calls fn(ctx, worker, begin, end) on it, and the
+ * caller's thread - between blocks of its own - hands each finished block to
+ * consume(ctx, begin, end), in ascending order, each once.  So the caller digests
+ * results while the helpers still compute (the serial digest no longer waits for the
+ * whole job).  fn must not depend on which worker runs a block.  After a failing fn
+ * no further block is started or consumed; returns the first failing status. */
+typedef void (*vt__pool_consume_fn)(void *ctx, size_t begin, size_t end);
+int vt__pool_stream(struct vt__pool *p, const size_t *cut, size_t nb, vt__pool_fn fn,
+                    vt__pool_consume_fn consume, void *ctx);
+
 #endif
