@@ -36,12 +36,23 @@
 
 #define NONE UINT32_MAX
 
+#define STALE (UINT32_MAX - 1) /* a tile's argmax is unknown; its bound holds */
+
+/* A tile's largest |error| is kept lazily: a step that lowers the maximum (or moves
+ * it away) only marks the tile stale with an upper bound - the old maximum, raised
+ * by any larger new error - and the max-heap orders it by that bound.  The bound is
+ * resolved by a rescan only when the tile is selected or reaches the top of the
+ * max-heap while the exact top is asked for (the linf rule, Einf): as every other
+ * key is at least its tile's true maximum, the first exact top is the true one, the
+ * same tile an eager rescan of every lowered maximum would give.  (Under the l2 rule
+ * most tiles are never rescanned at all.) */
 struct tile {
     __int128 sum;    /* sum of q(e^2) over the tile's samples */
     uint32_t count;  /* samples in the tile */
-    uint32_t argmax; /* sample with the largest |error| (ties: smallest index) */
+    uint32_t argmax; /* non-site sample with the largest |error| (ties: smallest index),
+                        NONE: there is none, STALE: unknown */
     uint32_t head;   /* first sample of the tile's list */
-    uint32_t dirty;  /* == epoch: argmax must be rescanned at the end of this step */
+    float bound;     /* STALE: no non-site sample's |error| exceeds it */
 };
 
 struct heap {
@@ -197,7 +208,7 @@ static double tile_key(const vt_hierarchy *h, int which, uint32_t s)
         double ds = (sum >> 63) == 0 ? (double)(int64_t)sum : (double)sum;
         return h->prm.select == VT_SELECT_L2SUM ? ds : t->count ? ds / (double)t->count : 0.0;
     }
-    return t->argmax == NONE ? 0.0 : fabs(h->e[t->argmax]);
+    return t->argmax == NONE ? 0.0 : t->argmax == STALE ? (double)t->bound : fabs(h->e[t->argmax]);
 }
 
 /* a ranks above b: larger key, ties to the smaller site id. */
@@ -271,20 +282,58 @@ static void list_unlink(vt_hierarchy *h, uint32_t s, uint32_t k)
         h->prev[h->next[k]] = h->prev[k];
 }
 
-/* Largest |error| of a tile, ties to the smallest sample index. */
-static void rescan_max(vt_hierarchy *h, uint32_t s)
+/* The non-site sample of tile s with the largest |error|, ties to the smallest
+ * index; NONE when there is none. */
+static uint32_t scan_max(const vt_hierarchy *h, uint32_t s)
 {
-    struct tile *t = &h->tiles[s];
     uint32_t k, best = NONE;
     double bv = -1;
-    for (k = t->head; k != NONE; k = h->next[k]) {
+    for (k = h->tiles[s].head; k != NONE; k = h->next[k]) {
         double v = fabs(h->e[k]);
         if (h->is_site[k])
             continue; /* a site's (quantisation) error cannot be refined away */
         if (v > bv || (v == bv && k < best))
             bv = v, best = k;
     }
-    t->argmax = best;
+    return best;
+}
+
+static void rescan_max(vt_hierarchy *h, uint32_t s)
+{
+    h->tiles[s].argmax = scan_max(h, s);
+}
+
+/* Raise a stale tile's bound to cover |error| v (a float rounded up: still a bound). */
+static void raise_bound(struct tile *t, double v)
+{
+    if (v > (double)t->bound) {
+        float b = (float)v;
+        t->bound = (double)b < v ? nextafterf(b, INFINITY) : b;
+    }
+}
+
+/* The tile's maximum, of |error| v, is lowered or leaves: from now on only bounded. */
+static void make_stale(struct tile *t, double v)
+{
+    t->argmax = STALE, t->bound = 0;
+    raise_bound(t, v);
+}
+
+/* Tile s with its maximum known (rescanned and re-keyed in the max-heap if stale). */
+static void resolve(vt_hierarchy *h, uint32_t s)
+{
+    if (h->tiles[s].argmax == STALE) {
+        rescan_max(h, s);
+        heap_fix(h, 1, s);
+    }
+}
+
+/* The tile of the largest non-site |error| (exact), NONE without tiles. */
+static uint32_t linf_top(vt_hierarchy *h)
+{
+    while (h->hp[1].n && h->tiles[h->hp[1].a[0]].argmax == STALE)
+        resolve(h, h->hp[1].a[0]);
+    return h->hp[1].n ? h->hp[1].a[0] : NONE;
 }
 
 static int grow_sites(vt_hierarchy *h, size_t need)
@@ -349,24 +398,59 @@ static int add_site(vt_hierarchy *h, uint32_t s, uint32_t k)
     return VT_OK;
 }
 
-static int affect(vt_hierarchy *h, uint32_t s)
+/* Tile s changed in this step (h->aff has room: reserved per step). */
+static void affect(vt_hierarchy *h, uint32_t s)
 {
     if (h->affstamp[s] == h->epoch)
-        return VT_OK;
+        return;
     h->affstamp[s] = h->epoch;
-    if (h->naff == h->cap_aff) {
-        int r = vt__grow(&h->al, (void **)&h->aff, &h->cap_aff, h->naff + 1, sizeof *h->aff);
-        if (r != VT_OK)
-            return r;
-    }
     h->aff[h->naff++] = s;
-    return VT_OK;
 }
 
-static double global_linf(const vt_hierarchy *h)
+/* Global Einf, resolving the max-heap's top. */
+static double global_linf(vt_hierarchy *h)
 {
-    double m = h->hp[1].n ? tile_key(h, 1, h->hp[1].a[0]) : 0.0;
-    return m > h->site_linf ? m : h->site_linf;
+    uint32_t m = linf_top(h);
+    double v = m != NONE ? tile_key(h, 1, m) : 0.0;
+    return v > h->site_linf ? v : h->site_linf;
+}
+
+/* The same without changing anything (for the const queries): a search of the heap
+ * from the top that prunes every subtree whose placed key - at least the true maximum
+ * of every tile below it - cannot beat the best exact maximum found so far. */
+static double global_linf_const(const vt_hierarchy *h)
+{
+    const struct heap *hp = &h->hp[1];
+    double best = h->site_linf;
+    size_t *stack, n = 0;
+    if (hp->n == 0)
+        return best;
+    if (h->tiles[hp->a[0]].argmax != STALE) /* the usual case */
+        return hp->key[hp->a[0]] > best ? hp->key[hp->a[0]] : best;
+    stack = vt__alloc((struct vt_allocator *)&h->al, hp->n * sizeof *stack);
+    if (!stack) { /* no memory for the search: every non-site error, directly */
+        size_t k;
+        for (k = 0; k < h->n; k++)
+            if (h->valid[k] && !h->is_site[k] && fabs(h->e[k]) > best)
+                best = fabs(h->e[k]);
+        return best;
+    }
+    stack[n++] = 0;
+    while (n) {
+        size_t i = stack[--n];
+        uint32_t s = hp->a[i], k;
+        if (hp->key[s] <= best)
+            continue;
+        k = h->tiles[s].argmax == STALE ? scan_max(h, s) : h->tiles[s].argmax;
+        if (k != NONE && fabs(h->e[k]) > best)
+            best = fabs(h->e[k]);
+        if (2 * i + 1 < hp->n)
+            stack[n++] = 2 * i + 1;
+        if (2 * i + 2 < hp->n)
+            stack[n++] = 2 * i + 2;
+    }
+    vt__free((struct vt_allocator *)&h->al, stack);
+    return best;
 }
 
 static double global_rms(const vt_hierarchy *h)
@@ -551,15 +635,20 @@ static void new_value(vt_hierarchy *h, uint32_t k, double a)
     struct tile *t = &h->tiles[o];
     double en = h->f[k] - a, v = fabs(en);
     int64_t d = qsq(h, en) - qsq(h, h->e[k]);
+    affect(h, o);
     t->sum += d;
     h->total += d;
     if (t->argmax == k) {
         if (v < fabs(h->e[k]))
-            t->dirty = h->epoch;
-    } else if (t->dirty != h->epoch && !h->is_site[k]) {
-        double bv = t->argmax == NONE ? -1 : fabs(h->e[t->argmax]);
-        if (v > bv || (v == bv && k < t->argmax))
-            t->argmax = k;
+            make_stale(t, fabs(h->e[k]));
+    } else if (!h->is_site[k]) {
+        if (t->argmax == STALE) {
+            raise_bound(t, v);
+        } else {
+            double bv = t->argmax == NONE ? -1 : fabs(h->e[t->argmax]);
+            if (v > bv || (v == bv && k < t->argmax))
+                t->argmax = k;
+        }
     }
     h->e[k] = en;
 }
@@ -640,9 +729,16 @@ static int eval_grid(vt_hierarchy *h, const uint32_t *ks, size_t n,
                           sizeof *h->cuts)) != VT_OK)
             return r;
         nb = 0, h->cuts[0] = 0;
-        for (j = 1; j < nr; j++)
-            if (j - h->cuts[nb] >= NNR_BLOCK && h->rks[j] / h->w != h->rks[j - 1] / h->w)
-                h->cuts[++nb] = j;
+        if (nr > 0) { /* rks ascends: a block may end where a sample is past its row */
+            size_t row_end = ((size_t)h->rks[0] / h->w + 1) * h->w;
+            for (j = 1; j < nr; j++) {
+                if (h->rks[j] < row_end)
+                    continue;
+                if (j - h->cuts[nb] >= NNR_BLOCK)
+                    h->cuts[++nb] = j;
+                row_end = ((size_t)h->rks[j] / h->w + 1) * h->w;
+            }
+        }
         h->cuts[++nb] = nr;
         h->digest = fn;
         if (nr > 0 &&
@@ -978,12 +1074,13 @@ static int step(vt_hierarchy *h, int *committed)
     which = h->prm.select == VT_SELECT_LINF ? 1 : 0;
     if (h->hp[which].n == 0)
         return VT_E_NOT_FOUND;
-    m = h->hp[which].a[0];
+    m = which == 1 ? linf_top(h) : h->hp[0].a[0];
     /* Squared errors below the fixed-point resolution (2^-61 amplitude^2) make a
      * tile's l2 key 0 while its errors are not: fall back to the largest error, so
      * that "every error is zero" is exact. */
     if (which == 0 && tile_key(h, 0, m) == 0.0)
-        m = h->hp[1].a[0];
+        m = linf_top(h);
+    resolve(h, m);
     if (tile_key(h, 1, m) == 0.0 || h->tiles[m].argmax == NONE)
         return VT_E_NOT_FOUND; /* every error is zero */
     p = h->tiles[m].argmax;
@@ -1003,30 +1100,29 @@ static int step(vt_hierarchy *h, int *committed)
         return r;
     if (++h->epoch == 0) {
         memset(h->affstamp, 0, h->nsites * sizeof *h->affstamp);
-        for (j = 0; j < h->nsites; j++)
-            h->tiles[j].dirty = 0;
         h->epoch = 1;
     }
     /* The affected tiles: their keys are fixed in both heaps once all their data is
      * new, one after the other (each heap compares by the keys its members were
      * placed with, so every fix starts from a valid heap). */
+    /* (the changed samples' tiles: as their new values come in, new_value) */
     h->naff = 0;
-    if ((r = affect(h, s)) != VT_OK)
+    if ((r = vt__grow(&h->al, (void **)&h->aff, &h->cap_aff, 1 + nmv + nch, sizeof *h->aff)) !=
+        VT_OK)
         return r;
+    affect(h, s);
     for (j = 0; j < nmv; j++)
-        if ((r = affect(h, pv[j])) != VT_OK)
-            return r;
-    for (j = 0; j < nch; j++)
-        if ((r = affect(h, h->own[ch[j]])) != VT_OK)
-            return r;
-    /* tile moves first, with the errors the samples had; the new tile is scanned
-     * at the end, and so is every tile that loses its maximum */
-    h->tiles[s].dirty = h->epoch;
+        affect(h, pv[j]);
+    /* tile moves first, with the errors the samples had; the new tile starts stale
+     * (bounded by what comes in), and so does every tile that loses its maximum */
+    make_stale(&h->tiles[s], 0);
     for (j = 0; j < nmv; j++) {
         uint32_t k = mv[j], o = pv[j];
         int64_t c = qsq(h, h->e[k]);
         if (h->tiles[o].argmax == k)
-            h->tiles[o].dirty = h->epoch;
+            make_stale(&h->tiles[o], fabs(h->e[k]));
+        if (!h->is_site[k])
+            raise_bound(&h->tiles[s], fabs(h->e[k]));
         list_unlink(h, o, k);
         h->tiles[o].sum -= c;
         h->tiles[o].count--;
@@ -1040,8 +1136,6 @@ static int step(vt_hierarchy *h, int *committed)
     if (fabs(h->e[p]) > h->site_linf)
         h->site_linf = fabs(h->e[p]);
     for (j = 0; j < h->naff; j++) {
-        if (h->tiles[h->aff[j]].dirty == h->epoch)
-            rescan_max(h, h->aff[j]);
         heap_fix(h, 0, h->aff[j]);
         heap_fix(h, 1, h->aff[j]);
     }
@@ -1106,7 +1200,7 @@ void vt_hierarchy_info(const vt_hierarchy *h, struct vt_hierarchy_info *o)
     o->tiles = h->nsites;
     o->zmin = h->zmin, o->zmax = h->zmax, o->amplitude = h->amp;
     o->rms = global_rms(h);
-    o->linf = global_linf(h);
+    o->linf = global_linf_const(h);
     o->l2_pct = pct(h, o->rms);
     o->linf_pct = pct(h, o->linf);
 }
@@ -1275,14 +1369,18 @@ int vt_hierarchy_verify(vt_hierarchy *h)
         goto out;
     }
     for (i = 0; i < h->nsites; i++) {
-        uint32_t best = h->tiles[i].argmax;
+        uint32_t best = scan_max(h, (uint32_t)i), am = h->tiles[i].argmax;
         if (sums[i] != h->tiles[i].sum || counts[i] != h->tiles[i].count) {
             set_err(h, "tile %zu: sum or count differs from a recomputation", i);
             goto out;
         }
-        rescan_max(h, (uint32_t)i);
-        if (h->tiles[i].argmax != best) {
-            set_err(h, "tile %zu: stale maximum", i);
+        if (am == STALE ? best != NONE && !(fabs(h->e[best]) <= (double)h->tiles[i].bound)
+                        : am != best) {
+            set_err(h, "tile %zu: %s maximum", i, am == STALE ? "unbounded" : "wrong");
+            goto out;
+        }
+        if (h->hp[1].pos[i] == NONE || h->hp[1].key[i] != tile_key(h, 1, (uint32_t)i)) {
+            set_err(h, "tile %zu: max-heap key out of date", i);
             goto out;
         }
     }
