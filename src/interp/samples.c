@@ -490,17 +490,27 @@ static int grid_star(vt_samples *S, const vt_delaunay *dt, uint32_t site)
             sp[2 * j] = lo, sp[2 * j + 1] = hi;
             ns++;
         }
+        if (ns > 0) { /* room for the whole row: reports below are plain stores */
+            int64_t width = sp[2 * ns - 1] - sp[0] + 1;
+            for (i = 1; i < ns; i++)
+                width = sp[2 * i + 1] - sp[0] + 1 > width ? sp[2 * i + 1] - sp[0] + 1 : width;
+            if ((r = vt__grow(&S->al, (void **)&S->changed, &S->cap_changed,
+                              S->nchanged + (size_t)width, sizeof *S->changed)) != VT_OK)
+                return r;
+        }
         for (i = 0; i < ns; i++) {
             int64_t c = sp[2 * i] > next ? sp[2 * i] : next;
             for (; c <= sp[2 * i + 1]; c++) {
                 uint32_t k = (uint32_t)(row * S->w + c);
-                double x = (double)c * S->sx;
-                if (!is_valid(S, k))
-                    continue;
-                if (S->cls[k] == CLS_INSIDE && (r = report(S, k)) != VT_OK)
-                    return r;
-                if (owners && x >= vx0 && x <= vx1 && (r = check_owner(S, dt, site, k)) != VT_OK)
-                    return r;
+                if (S->cls[k] == CLS_INSIDE && S->rep[k] != S->epoch) { /* report(), inline */
+                    S->rep[k] = S->epoch;
+                    S->changed[S->nchanged++] = k;
+                }
+                if (owners && !(S->valid && !S->valid[k])) {
+                    double x = (double)c * S->sx;
+                    if (x >= vx0 && x <= vx1 && (r = check_owner(S, dt, site, k)) != VT_OK)
+                        return r;
+                }
             }
             next = c > next ? c : next;
         }
