@@ -98,6 +98,10 @@ struct vt_hierarchy {
     size_t *cuts; /* scratch: rks's blocks for the pool's stream */
     size_t cap_cuts;
     void (*digest)(vt_hierarchy *, uint32_t, double); /* what the stream's values go to */
+    const uint32_t *mv, *pv; /* this step's tile moves (sample, previous tile), */
+    size_t nmv;
+    uint32_t mvsite;   /* into this new tile, */
+    int moves_pending; /* not yet made: done before any new value is taken */
 
     double *vals;          /* per site value */
     uint32_t *site_sample; /* per site sample */
@@ -653,6 +657,39 @@ static void new_value(vt_hierarchy *h, uint32_t k, double a)
     h->e[k] = en;
 }
 
+/* The step's tile moves, with the errors the samples had before this step: the new
+ * tile starts stale (bounded by what comes in), and so does every tile that loses its
+ * maximum.  Run once the helpers evaluate the first blocks (the stream's prelude), or
+ * before any evaluation that does not stream. */
+static void flush_moves(vt_hierarchy *h)
+{
+    uint32_t s = h->mvsite;
+    size_t j;
+    if (!h->moves_pending)
+        return;
+    h->moves_pending = 0;
+    make_stale(&h->tiles[s], 0);
+    for (j = 0; j < h->nmv; j++) {
+        uint32_t k = h->mv[j], o = h->pv[j];
+        int64_t c = qsq(h, h->e[k]);
+        if (h->tiles[o].argmax == k)
+            make_stale(&h->tiles[o], fabs(h->e[k]));
+        if (!h->is_site[k])
+            raise_bound(&h->tiles[s], fabs(h->e[k]));
+        list_unlink(h, o, k);
+        h->tiles[o].sum -= c;
+        h->tiles[o].count--;
+        list_link(h, s, k);
+        h->tiles[s].sum += c;
+        h->tiles[s].count++;
+    }
+}
+
+static void stream_prelude(void *ctx)
+{
+    flush_moves(ctx);
+}
+
 #define EVAL_CHUNK 16384 /* bounds the scratch to 24 bytes x this, not x samples */
 
 /* Evaluate the Sibson interpolant at samples ks[0..n) - on the pool's threads, in
@@ -662,6 +699,7 @@ static int eval_samples(vt_hierarchy *h, const uint32_t *ks, size_t n,
 {
     size_t at, j;
     int r;
+    flush_moves(h);
     if ((r = grow_queries(h, n < EVAL_CHUNK ? n : EVAL_CHUNK)) != VT_OK)
         return r;
     for (at = 0; at < n; at += EVAL_CHUNK) {
@@ -714,11 +752,11 @@ static int eval_grid(vt_hierarchy *h, const uint32_t *ks, size_t n,
         (r = vt__grow(&h->al, (void **)&h->oks, &h->cap_oks, c, sizeof *h->oks)) != VT_OK)
         return r;
     for (at = 0; at < n; at += EVAL_CHUNK) {
-        size_t m = n - at < EVAL_CHUNK ? n - at : EVAL_CHUNK, nr = 0, no = 0, nb;
+        size_t m = n - at < EVAL_CHUNK ? n - at : EVAL_CHUNK, nr = 0, no = 0, ns = 0, nb;
         for (j = 0; j < m; j++) {
             uint32_t k = ks[at + j];
-            if (h->is_site[k]) /* Sibson at a site is its value, exactly (weight 1) */
-                fn(h, k, h->vals[h->own[k]]);
+            if (h->is_site[k]) /* at the end of oks, taken after the moves */
+                h->oks[c - 1 - ns++] = k;
             else if (h->cls[k] == VT__CLS_INSIDE)
                 h->rks[nr++] = k;
             else
@@ -741,9 +779,12 @@ static int eval_grid(vt_hierarchy *h, const uint32_t *ks, size_t n,
         }
         h->cuts[++nb] = nr;
         h->digest = fn;
-        if (nr > 0 &&
-            (r = vt__pool_stream(h->pool, h->cuts, nb, nnr_range, digest_range, h)) != VT_OK)
+        if (nr > 0 && (r = vt__pool_stream(h->pool, h->cuts, nb, nnr_range, digest_range,
+                                           stream_prelude, h)) != VT_OK)
             return r;
+        flush_moves(h);
+        for (j = 0; j < ns; j++) /* Sibson at a site is its value, exactly (weight 1) */
+            fn(h, h->oks[c - 1 - j], h->vals[h->own[h->oks[c - 1 - j]]]);
         if ((r = eval_samples(h, h->oks, no, fn)) != VT_OK)
             return r;
     }
@@ -1113,26 +1154,12 @@ static int step(vt_hierarchy *h, int *committed)
     affect(h, s);
     for (j = 0; j < nmv; j++)
         affect(h, pv[j]);
-    /* tile moves first, with the errors the samples had; the new tile starts stale
-     * (bounded by what comes in), and so does every tile that loses its maximum */
-    make_stale(&h->tiles[s], 0);
-    for (j = 0; j < nmv; j++) {
-        uint32_t k = mv[j], o = pv[j];
-        int64_t c = qsq(h, h->e[k]);
-        if (h->tiles[o].argmax == k)
-            make_stale(&h->tiles[o], fabs(h->e[k]));
-        if (!h->is_site[k])
-            raise_bound(&h->tiles[s], fabs(h->e[k]));
-        list_unlink(h, o, k);
-        h->tiles[o].sum -= c;
-        h->tiles[o].count--;
-        list_link(h, s, k);
-        h->tiles[s].sum += c;
-        h->tiles[s].count++;
-    }
-    /* then the new values */
+    /* tile moves first (flush_moves: hidden behind the first evaluations), then the
+     * new values */
+    h->mv = mv, h->pv = pv, h->nmv = nmv, h->mvsite = s, h->moves_pending = 1;
     if ((r = eval_changed(h, s, ch, nch)) != VT_OK)
         return r;
+    flush_moves(h); /* (an empty change set) */
     if (fabs(h->e[p]) > h->site_linf)
         h->site_linf = fabs(h->e[p]);
     for (j = 0; j < h->naff; j++) {

@@ -336,13 +336,15 @@ static inline void cpu_relax(void)
 }
 
 int vt__pool_stream(struct vt__pool *p, const size_t *cut, size_t nb, vt__pool_fn fn,
-                    vt__pool_consume_fn consume, void *ctx)
+                    vt__pool_consume_fn consume, void (*before)(void *ctx), void *ctx)
 {
     struct stream *s = &p->st;
     unsigned use = 1 + p->nstarted, k;
     size_t c = 0;
     int r;
     if (nb < 2 || use == 1) { /* nothing to overlap: block, digest, block, ... */
+        if (before)
+            before(ctx);
         for (c = 0; c < nb; c++) {
             if ((r = fn(ctx, 0, cut[c], cut[c + 1])) != VT_OK)
                 return r;
@@ -371,6 +373,8 @@ int vt__pool_stream(struct vt__pool *p, const size_t *cut, size_t nb, vt__pool_f
     for (k = 1; k < use; k++)
         p->jobs[k].stream = 1, p->jobs[k].status = VT_OK;
     start_helpers(p, use - 1); /* publishes the stream (release) */
+    if (before)
+        before(ctx);
     while (c < nb) {
         size_t b;
         if (atomic_load_explicit(&s->done[c], memory_order_acquire) == s->stamp) {

@@ -36,10 +36,12 @@ int vt__pool_run(struct vt__pool *p, size_t n, size_t min_per_thread, vt__pool_f
  * caller's thread - between blocks of its own - hands each finished block to
  * consume(ctx, begin, end), in ascending order, each once.  So the caller digests
  * results while the helpers still compute (the serial digest no longer waits for the
- * whole job).  fn must not depend on which worker runs a block.  After a failing fn
+ * whole job).  before(ctx), if not NULL, runs on the caller's thread once the
+ * helpers have started and before anything is consumed (serial work that the first
+ * blocks' evaluation can hide).  fn must not depend on which worker runs a block.  After a failing fn
  * no further block is started or consumed; returns the first failing status. */
 typedef void (*vt__pool_consume_fn)(void *ctx, size_t begin, size_t end);
 int vt__pool_stream(struct vt__pool *p, const size_t *cut, size_t nb, vt__pool_fn fn,
-                    vt__pool_consume_fn consume, void *ctx);
+                    vt__pool_consume_fn consume, void (*before)(void *ctx), void *ctx);
 
 #endif

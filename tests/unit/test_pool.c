@@ -1,8 +1,9 @@
 /*
  * test_pool.c - the encoder's thread pool: every item of a job is computed exactly
- * once whatever the thread count, the stream hands its blocks to the consumer in
- * ascending order, each once and only after its results are complete, and a failing
- * block stops the stream with its status.
+ * once whatever the thread count, the stream runs its prelude once before any
+ * digest and hands its blocks to the consumer in ascending order, each once and only
+ * after its results are complete, and a failing block stops the stream with its
+ * status.
  */
 #include "encoder/pool.h"
 
@@ -21,6 +22,7 @@ struct job {
     int bad_order;        /* a block out of order or incomplete */
     size_t fail_at;       /* the block start at which fn fails (MAXN: never) */
     size_t consumed_fail; /* items of the failing block that were consumed */
+    size_t nbefore;       /* calls of before() */
 };
 
 static long item(size_t i)
@@ -60,12 +62,21 @@ static void consume(void *ctx, size_t begin, size_t end)
     j->nconsume++;
 }
 
+static void before(void *ctx)
+{
+    struct job *j = ctx;
+    if (j->consumed != 0 || j->nconsume != 0 || j->nbefore != 0)
+        j->bad_order = 1;
+    j->nbefore++;
+}
+
 static void reset(struct job *j, size_t n)
 {
     size_t i;
     for (i = 0; i < n; i++)
         j->out[i] = -1, atomic_store(&j->hits[i], 0);
     j->consumed = j->nconsume = 0, j->bad_order = 0, j->fail_at = MAXN, j->consumed_fail = 0;
+    j->nbefore = 0;
 }
 
 static struct job J;
@@ -95,11 +106,12 @@ int main(void)
                 n += len, cut[++nb] = n;
             }
             reset(&J, n);
-            r = vt__pool_stream(p, cut, nb, fn, consume, &J);
+            r = vt__pool_stream(p, cut, nb, fn, consume, before, &J);
             CHECK(r == VT_OK, "stream status %d", r);
             CHECK(!J.bad_order, "blocks consumed in order and complete (%zu blocks)", nb);
             CHECK(J.consumed == n && J.nconsume == nb, "all %zu blocks consumed: %zu", nb,
                   J.nconsume);
+            CHECK(J.nbefore == 1, "before() ran %zu times, once before any digest", J.nbefore);
             for (i = 0; i < n; i++)
                 bad += atomic_load(&J.hits[i]) != 1;
             CHECK(bad == 0, "%zu of %zu items not computed exactly once", bad, n);
@@ -113,7 +125,7 @@ int main(void)
                 if (fb < nb) {
                     reset(&J, n);
                     J.fail_at = cut[fb];
-                    r = vt__pool_stream(p, cut, nb, fn, consume, &J);
+                    r = vt__pool_stream(p, cut, nb, fn, consume, before, &J);
                     CHECK(r == VT_E_NOMEM, "failing stream status %d", r);
                     CHECK(J.consumed_fail == 0 && J.consumed <= cut[fb],
                           "consumed up to %zu, failing block at %zu", J.consumed, cut[fb]);
