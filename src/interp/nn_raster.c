@@ -37,8 +37,11 @@
  * a circle covers a contiguous range of columns: found in double precision with a
  * margin far above the rounding, the few columns inside the margin decided by the
  * exact integer incircle test.  Terms are added triangle by triangle in the order of
- * that search, so a value is a deterministic function of the triangulation, the
- * inserted site and the sample - not of how the rows are split.
+ * their slots in the triangulation (the collected set is a superset of the triangles
+ * that matter, whose shape depends on the search's filter; sorted, the triangles that
+ * matter to a sample keep the same relative order whatever else was collected), so a
+ * value is a deterministic function of the triangulation, the inserted site and the
+ * sample - not of the filter, nor of how the rows are split.
  */
 #include "interp/nn_raster.h"
 
@@ -98,6 +101,10 @@ struct vt__nnr {
     uint32_t epoch;
     struct ent *e; /* read only once collected: the workers share it */
     size_t ne, cap_e;
+    struct ent *e2; /* scratch for the sort */
+    size_t cap_e2;
+    uint32_t *perm;
+    size_t cap_perm;
     unsigned nwork;
     struct work {
         struct rowcols *rc; /* [ne] */
@@ -136,6 +143,8 @@ void vt__nnr_destroy(struct vt__nnr *r)
     vt__free(&al, r->tmark);
     vt__free(&al, r->tidx);
     vt__free(&al, r->e);
+    vt__free(&al, r->e2);
+    vt__free(&al, r->perm);
     for (k = 0; k < VT__NNR_MAX_WORKERS; k++) {
         vt__free(&al, r->wk[k].rc);
         vt__free(&al, r->wk[k].act);
@@ -223,7 +232,7 @@ static int may_contain(const struct vt__nnr *r, size_t nstar, const struct ent *
     if (e->d.cx + e->d.rad + m < r->bx0 || e->d.cx - e->d.rad - m > r->bx1 ||
         e->d.cy + e->d.rad + m < r->by0 || e->d.cy - e->d.rad - m > r->by1)
         return 0;
-    if (r->nch <= 64) {
+    if (r->ch && r->nch <= 64) {
         tol = 1e-9 * (e->d.r2 + (fabs(e->d.cx) + fabs(e->d.cy) + 1) * (e->d.rad + 1));
         for (i = 0; i < r->nch; i++) {
             double dx = r->chxy[2 * i] - e->d.cx, dy = r->chxy[2 * i + 1] - e->d.cy;
@@ -258,6 +267,18 @@ static int collect(struct vt__nnr *r, uint32_t s)
         e = vt__he_rot_ccw(dt, e);
     } while (e != e0);
     nstar = r->ne;
+    if (!r->ch) { /* no change set given: the box of the star's circles, on the grid */
+        r->bx0 = r->by0 = INFINITY, r->bx1 = r->by1 = -INFINITY;
+        for (i = 0; i < nstar; i++) {
+            const struct vt__disk *d = &r->e[i].d;
+            r->bx0 = d->cx - d->rad < r->bx0 ? d->cx - d->rad : r->bx0;
+            r->bx1 = d->cx + d->rad > r->bx1 ? d->cx + d->rad : r->bx1;
+            r->by0 = d->cy - d->rad < r->by0 ? d->cy - d->rad : r->by0;
+            r->by1 = d->cy + d->rad > r->by1 ? d->cy + d->rad : r->by1;
+        }
+        r->bx0 = r->bx0 < 0 ? 0 : r->bx0, r->by0 = r->by0 < 0 ? 0 : r->by0;
+        r->bx1 = r->bx1 > (double)(r->w - 1) * r->sx ? (double)(r->w - 1) * r->sx : r->bx1;
+    }
     for (i = 0; i < r->ne; i++) { /* breadth first; r->e grows behind i */
         int j;
         for (j = 0; j < 3; j++) {
@@ -282,12 +303,71 @@ static int collect_all(struct vt__nnr *r)
     return VT_OK;
 }
 
-/* Neighbour links between the collected entries, and the workers' row scratch. */
+/* The collected entries in the order of their triangles' slots (the canonical order
+ * of the terms), and each slot's entry index. */
+static int sort_entries(struct vt__nnr *r)
+{
+    size_t i, n = r->ne;
+    struct ent *t;
+    int st, sorted = 1;
+    for (i = 1; i < n && sorted; i++)
+        sorted = r->e[i - 1].t < r->e[i].t;
+    if (sorted)
+        return VT_OK;
+    if ((st = vt__grow(&r->al, (void **)&r->perm, &r->cap_perm, 2 * n, sizeof *r->perm)) != VT_OK ||
+        (st = vt__grow(&r->al, (void **)&r->e2, &r->cap_e2, n, sizeof *r->e2)) != VT_OK)
+        return st;
+    for (i = 0; i < n; i++)
+        r->perm[i] = (uint32_t)i;
+    if (n <= 32) { /* insertion sort of the indices by slot */
+        for (i = 1; i < n; i++) {
+            uint32_t x = r->perm[i];
+            size_t j = i;
+            for (; j > 0 && r->e[r->perm[j - 1]].t > r->e[x].t; j--)
+                r->perm[j] = r->perm[j - 1];
+            r->perm[j] = x;
+        }
+    } else {
+        /* slots are distinct: a plain index sort (radix by 11-bit digits) */
+        uint32_t *a = r->perm, *b = r->perm + n;
+        size_t pass, bits = 0, c;
+        for (c = 0; c < n; c++)
+            bits |= (size_t)r->e[c].t;
+        for (pass = 0; pass == 0 || (bits >> (11 * pass)) != 0; pass++) {
+            size_t cnt[2048], sum = 0, sh = 11 * pass;
+            uint32_t *tmp;
+            memset(cnt, 0, sizeof cnt);
+            for (c = 0; c < n; c++)
+                cnt[((size_t)r->e[a[c]].t >> sh) & 2047]++;
+            for (c = 0; c < 2048; c++) {
+                size_t k = cnt[c];
+                cnt[c] = sum, sum += k;
+            }
+            for (c = 0; c < n; c++)
+                b[cnt[((size_t)r->e[a[c]].t >> sh) & 2047]++] = a[c];
+            tmp = a, a = b, b = tmp;
+        }
+        if (a != r->perm)
+            memcpy(r->perm, a, n * sizeof *a);
+    }
+    for (i = 0; i < n; i++) {
+        r->e2[i] = r->e[r->perm[i]];
+        r->tidx[r->e2[i].t] = (uint32_t)i;
+    }
+    t = r->e, r->e = r->e2, r->e2 = t;
+    i = r->cap_e, r->cap_e = r->cap_e2, r->cap_e2 = i;
+    return VT_OK;
+}
+
+/* Canonical order, neighbour links between the collected entries, and the workers'
+ * row scratch. */
 static int finish_begin(struct vt__nnr *r, const vt_delaunay *dt)
 {
     size_t i;
     unsigned k;
     int st;
+    if ((st = sort_entries(r)) != VT_OK)
+        return st;
     for (i = 0; i < r->ne; i++) {
         int j;
         for (j = 0; j < 3; j++) {

@@ -26,7 +26,10 @@ void vt__nnr_destroy(struct vt__nnr *r);
  * last vt__nnr_eval of this change set and must not change meanwhile.
  *   w       IN  columns of the grid: sample k is (k % w, k / w) ...
  *   sx, sy  IN  ... at lattice point (c sx, r sy).
- *   ch      IN  [nch] retained like dt: the whole change set (samples of any class).
+ *   ch      IN  [nch] retained like dt: the whole change set (samples of any class),
+ *               which narrows the search; or NULL: the triangles whose circles meet
+ *               the star's circles on the grid (more of them, found without waiting
+ *               for the change set).  The values are the same bits either way.
  * @return VT_OK, VT_E_NOMEM, VT_E_UNSUPPORTED (the insertion grew the hull: its change
  *         set reaches outside the old hull, use the canonical evaluator).
  */

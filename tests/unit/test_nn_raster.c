@@ -5,7 +5,8 @@
  * of every changed sample after each insertion - random and cocircular sites, scaled
  * lattices, a huge sliver circle - and over the whole grid at once, plus linear
  * precision and independence of the split into calls and workers, row by row or
- * sample by sample (bit for bit).
+ * sample by sample, and with or without the change set narrowing the search (bit for
+ * bit).
  */
 #include <math.h>
 #include <stdlib.h>
@@ -178,6 +179,14 @@ static void check_raster(const char *name, uint32_t W, uint32_t H, uint32_t sx, 
                       "%s: step %zu sample %u: %.17g in one call, %.17g sample by sample", name,
                       step, ks[q], one[q], three[q]);
         }
+        /* without the change set the search keeps more triangles (those meeting the
+         * star's circles): the terms' canonical order gives the same bits */
+        CHECK(vt__nnr_begin(r, dt, vals, id, W, sx, sy, NULL, 0) == VT_OK, "%s: begin", name);
+        CHECK(vt__nnr_eval(r, 1, ks, n, three) == VT_OK, "%s: eval", name);
+        for (i = 0; i < n; i++)
+            CHECK(memcmp(&one[i], &three[i], sizeof one[i]) == 0,
+                  "%s: step %zu sample %u: %.17g with the change set, %.17g without", name, step,
+                  ks[i], one[i], three[i]);
         for (i = 0; i < n; i++) {
             double ref, qx = (double)(ks[i] % W * sx), qy = (double)(ks[i] / W * sy), d;
             CHECK(memcmp(&one[i], &two[i], sizeof one[i]) == 0,
