@@ -793,13 +793,16 @@ static int eval_grid(vt_hierarchy *h, const uint32_t *ks, size_t n,
 
 /* The new values of change set ch[0..n) of site s: grids by local terms (a hull that
  * grew - never in the encoder - goes to the canonical evaluator), scattered samples
- * by the canonical evaluator. */
-static int eval_changed(vt_hierarchy *h, uint32_t s, const uint32_t *ch, size_t n)
+ * by the canonical evaluator.  begun: the status of vt__nnr_begin if it already ran
+ * (alongside the change set's search, step_update), else BEGIN_LATER. */
+#define BEGIN_LATER 1
+static int eval_changed(vt_hierarchy *h, uint32_t s, const uint32_t *ch, size_t n, int begun)
 {
-    int r;
+    int r = begun;
     if (!h->nnr || n == 0)
         return eval_samples(h, ch, n, new_value);
-    r = vt__nnr_begin(h->nnr, h->dt, h->vals, s, h->w, h->sx, h->sy, ch, n);
+    if (r == BEGIN_LATER)
+        r = vt__nnr_begin(h->nnr, h->dt, h->vals, s, h->w, h->sx, h->sy, ch, n);
     if (r == VT_E_UNSUPPORTED)
         return eval_samples(h, ch, n, new_value);
     return r != VT_OK ? r : eval_grid(h, ch, n, new_value);
@@ -1104,13 +1107,61 @@ fail:
 
 /* ---- refinement ------------------------------------------------------------------- */
 
+/* The change set and the moves of new site s (samples.c) - for grids with large
+ * tiles, with the evaluator's search for the triangles (nn_raster.c, without the
+ * change set: same values) on a helper meanwhile; *begun its status, else BEGIN_LATER. */
+struct update_job {
+    vt_hierarchy *h;
+    uint32_t s;
+    const uint32_t *ch, *mv, *pv;
+    size_t nch, nmv;
+    int upd, beg;
+};
+
+static int update_part(void *ctx, unsigned worker, size_t begin, size_t end)
+{
+    struct update_job *u = ctx;
+    vt_hierarchy *h = u->h;
+    size_t i;
+    (void)worker;
+    for (i = begin; i < end; i++) {
+        if (i == 0)
+            u->upd = vt_samples_update(h->S, h->dt, u->s, &u->ch, &u->nch, &u->mv, &u->pv, &u->nmv);
+        else
+            u->beg = vt__nnr_begin(h->nnr, h->dt, h->vals, u->s, h->w, h->sx, h->sy, NULL, 0);
+    }
+    return VT_OK;
+}
+
+/* Samples per tile from which the search runs alongside: change sets of a few hundred
+ * samples and more (below, the narrower search that waits for the set is cheaper). */
+#define BEGIN_ALONGSIDE 48
+
+static int step_update(vt_hierarchy *h, uint32_t s, const uint32_t **ch, size_t *nch,
+                       const uint32_t **mv, const uint32_t **pv, size_t *nmv, int *begun)
+{
+    struct update_job u;
+    int r;
+    *begun = BEGIN_LATER;
+    if (!h->nnr || vt__pool_threads(h->pool) < 2 || h->nvalid < BEGIN_ALONGSIDE * h->nsites)
+        return vt_samples_update(h->S, h->dt, s, ch, nch, mv, pv, nmv);
+    u.h = h, u.s = s, u.upd = u.beg = VT_OK;
+    if ((r = vt__pool_run(h->pool, 2, 1, update_part, &u)) != VT_OK)
+        return r;
+    if (u.upd != VT_OK)
+        return u.upd;
+    *ch = u.ch, *nch = u.nch, *mv = u.mv, *pv = u.pv, *nmv = u.nmv;
+    *begun = u.beg;
+    return VT_OK;
+}
+
 static int step(vt_hierarchy *h, int *committed)
 {
     const uint32_t *ch, *mv, *pv;
     size_t nch, nmv, j;
     uint32_t m, p, s;
     int32_t x, y;
-    int r, which;
+    int r, which, begun;
 
     which = h->prm.select == VT_SELECT_LINF ? 1 : 0;
     if (h->hp[which].n == 0)
@@ -1137,7 +1188,7 @@ static int step(vt_hierarchy *h, int *committed)
     *committed = 1;
     if ((r = add_site(h, s, p)) != VT_OK)
         return r;
-    if ((r = vt_samples_update(h->S, h->dt, s, &ch, &nch, &mv, &pv, &nmv)) != VT_OK)
+    if ((r = step_update(h, s, &ch, &nch, &mv, &pv, &nmv, &begun)) != VT_OK)
         return r;
     if (++h->epoch == 0) {
         memset(h->affstamp, 0, h->nsites * sizeof *h->affstamp);
@@ -1157,7 +1208,7 @@ static int step(vt_hierarchy *h, int *committed)
     /* tile moves first (flush_moves: hidden behind the first evaluations), then the
      * new values */
     h->mv = mv, h->pv = pv, h->nmv = nmv, h->mvsite = s, h->moves_pending = 1;
-    if ((r = eval_changed(h, s, ch, nch)) != VT_OK)
+    if ((r = eval_changed(h, s, ch, nch, begun)) != VT_OK)
         return r;
     flush_moves(h); /* (an empty change set) */
     if (fabs(h->e[p]) > h->site_linf)
