@@ -96,6 +96,22 @@ int vt__grow(const struct vt_allocator *al, void **ptr, size_t *cap, size_t need
     return VT_OK;
 }
 
+void vt__prefault(const struct vt_allocator *al, void *ptr, size_t bytes)
+{
+#if defined(__linux__) && defined(MADV_POPULATE_WRITE)
+    const uintptr_t page = 4096;
+    uintptr_t a, b;
+    if (!ptr || al->alloc != default_alloc || bytes < ((size_t)256 << 10))
+        return;
+    a = ((uintptr_t)ptr + page - 1) & ~(page - 1);
+    b = ((uintptr_t)ptr + bytes) & ~(page - 1);
+    if (b > a)
+        (void)madvise((void *)a, b - a, MADV_POPULATE_WRITE); /* advice only: failure is fine */
+#else
+    (void)al, (void)ptr, (void)bytes;
+#endif
+}
+
 void vt__advise_huge(const struct vt_allocator *al, void *ptr, size_t bytes)
 {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)

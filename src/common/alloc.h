@@ -20,6 +20,11 @@ int vt__grow(const struct vt_allocator *al, void **ptr, size_t *cap, size_t need
  * tetrahedra: one fault per 2 MB instead of per 4 kB, and far fewer TLB misses.  Pure
  * advice - nothing changes if the kernel declines. */
 void vt__advise_huge(const struct vt_allocator *al, void *ptr, size_t bytes);
+/* Fault in the pages of a block (>= 256 kB, from the default allocator) in one call
+ * (Linux madvise(MADV_POPULATE_WRITE)) instead of one trap per 4 kB page at first
+ * touch - a trap costs microseconds in a VM.  For arrays the caller fills right away
+ * (the per-sample arrays of a hierarchy).  Pure advice, like vt__advise_huge. */
+void vt__prefault(const struct vt_allocator *al, void *ptr, size_t bytes);
 /* n * elem without overflow; returns 0 (and sets *out to SIZE_MAX) on overflow. */
 int vt__mul_ok(size_t n, size_t elem, size_t *out);
 

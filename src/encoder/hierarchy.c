@@ -946,6 +946,11 @@ static int alloc_arrays(vt_hierarchy *h, size_t n)
     h->prev = vt__alloc(&h->al, (n + 1) * sizeof *h->prev);
     if (!(h->f && h->valid && h->e && h->is_site && h->next && h->prev))
         return VT_E_NOMEM;
+    vt__prefault(&h->al, h->f, (n + 1) * sizeof *h->f);
+    vt__prefault(&h->al, h->e, (n + 1) * sizeof *h->e);
+    vt__prefault(&h->al, h->valid, n + 1);
+    vt__prefault(&h->al, h->next, (n + 1) * sizeof *h->next);
+    vt__prefault(&h->al, h->prev, (n + 1) * sizeof *h->prev);
     for (k = 0; k <= n; k++)
         h->next[k] = h->prev[k] = NONE;
     return VT_OK;

@@ -17,6 +17,7 @@
  */
 #include "delaunay/dt_internal.h"
 #include "voroterra/sibson.h"
+#include "common/alloc.h"
 #include "interp/disk.h"
 #include "interp/samples_internal.h"
 
@@ -118,6 +119,10 @@ static int alloc_common(const vt_delaunay *dt, size_t n, const struct vt_allocat
         vt_samples_destroy(S);
         return VT_E_NOMEM;
     }
+    vt__prefault(&al, S->owner, (n + 1) * sizeof *S->owner);
+    vt__prefault(&al, S->cls, n + 1);
+    vt__prefault(&al, S->seen, (n + 1) * sizeof *S->seen);
+    vt__prefault(&al, S->rep, (n + 1) * sizeof *S->rep);
     memset(S->seen, 0, (n + 1) * sizeof *S->seen);
     memset(S->rep, 0, (n + 1) * sizeof *S->rep);
     *out = S;
