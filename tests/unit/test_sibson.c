@@ -7,6 +7,7 @@
  */
 #include "voroterra/delaunay.h"
 #include "voroterra/sibson.h"
+#include "interp/samples_internal.h"
 #include "test_util.h"
 
 /* ---- brute-force reference ------------------------------------------------------ */
@@ -499,6 +500,93 @@ static void check_change_sets(const char *name, int grid, uint64_t seed, int out
     free(xy), free(valid), free(before), free(after);
 }
 
+/* ---- owners and classes of a new sample set ------------------------------------ */
+
+static int64_t cross3(const int64_t *o, const int64_t *a, const int64_t *b)
+{
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
+}
+
+static int cmp_xy(const void *a, const void *b)
+{
+    const int64_t *p = a, *q = b;
+    return p[0] != q[0] ? (p[0] < q[0] ? -1 : 1) : p[1] != q[1] ? (p[1] < q[1] ? -1 : 1) : 0;
+}
+
+/* A grid sample set over 3..24 sites (at most 16 take the direct path, more the
+ * walks): every owner is vt_delaunay_nearest's, every class the one an integer convex
+ * hull (monotone chain, strict vertices) gives. */
+static void check_initial_owners(void)
+{
+    uint64_t seed = 99;
+    int rep;
+    for (rep = 0; rep < 120; rep++) {
+        const uint32_t W = 23 + (uint32_t)(rep % 5), H = 17 + (uint32_t)(rep % 3);
+        uint32_t sx = rep % 4 == 3 ? 3 : 1, sy = rep % 6 == 5 ? 2 : 1, k;
+        size_t nsite = 3 + (size_t)t_randint(&seed, 22), i, nh = 0, ns = 0, bad_o = 0, bad_c = 0;
+        int64_t pts[2 * 32], hull[2 * 70];
+        vt_delaunay *dt;
+        vt_samples *S = NULL;
+        const uint8_t *cls;
+        vt_delaunay_create(0, NULL, &dt);
+        for (i = 0; i < nsite; i++) {
+            int32_t x, y;
+            uint32_t id;
+            if (rep % 3 == 0) /* even lattice points: squares of cocircular sites */
+                x = 2 * t_randint(&seed, (int32_t)W / 2), y = 2 * t_randint(&seed, (int32_t)H / 2);
+            else if (rep % 3 == 1 && i < 4) /* the corners, then a few more */
+                x = i % 2 ? (int32_t)W - 1 : 0, y = i / 2 ? (int32_t)H - 1 : 0;
+            else
+                x = t_randint(&seed, (int32_t)W), y = t_randint(&seed, (int32_t)H);
+            if (vt_delaunay_insert(dt, x * (int32_t)sx, y * (int32_t)sy, VT_NO_SITE, &id) == VT_OK)
+                pts[2 * ns] = x * (int64_t)sx, pts[2 * ns + 1] = y * (int64_t)sy, ns++;
+        }
+        if (vt_samples_create_grid_scaled(dt, W, H, sx, sy, NULL, NULL, &S) != VT_OK) {
+            vt_delaunay_destroy(dt); /* collinear sites: no 2-D set */
+            continue;
+        }
+        qsort(pts, ns, 2 * sizeof *pts, cmp_xy);
+        for (i = 0; i < ns; i++) { /* lower hull */
+            while (nh >= 2 && cross3(&hull[2 * (nh - 2)], &hull[2 * (nh - 1)], &pts[2 * i]) <= 0)
+                nh--;
+            hull[2 * nh] = pts[2 * i], hull[2 * nh + 1] = pts[2 * i + 1], nh++;
+        }
+        {
+            size_t lower = nh + 1;
+            for (i = ns - 1; i-- > 0;) { /* upper hull */
+                while (nh >= lower &&
+                       cross3(&hull[2 * (nh - 2)], &hull[2 * (nh - 1)], &pts[2 * i]) <= 0)
+                    nh--;
+                hull[2 * nh] = pts[2 * i], hull[2 * nh + 1] = pts[2 * i + 1], nh++;
+            }
+            nh--; /* the first point closes the cycle */
+        }
+        cls = vt__samples_classes(S);
+        for (k = 0; k < W * H; k++) {
+            int64_t q[2];
+            uint32_t o = VT_NO_SITE;
+            int out = 0, on = 0, at = 0, want;
+            q[0] = (int64_t)(k % W) * sx, q[1] = (int64_t)(k / W) * sy;
+            vt_delaunay_nearest(dt, (double)q[0], (double)q[1], VT_NO_SITE, &o);
+            bad_o += o != vt_samples_owner(S, k);
+            for (i = 0; i < nh; i++) {
+                int64_t c = cross3(&hull[2 * i], &hull[2 * ((i + 1) % nh)], q);
+                out |= c < 0, on |= c == 0;
+            }
+            for (i = 0; i < ns; i++)
+                at |= pts[2 * i] == q[0] && pts[2 * i + 1] == q[1];
+            want = out ? VT__CLS_OUTSIDE : on && !at ? VT__CLS_HULL : VT__CLS_INSIDE;
+            bad_c += cls[k] != want;
+        }
+        CHECK(bad_o == 0, "initial owners, %zu sites, rep %d: %zu differ from the nearest site", ns,
+              rep, bad_o);
+        CHECK(bad_c == 0, "initial classes, %zu sites, rep %d: %zu differ from the hull's", ns, rep,
+              bad_c);
+        vt_samples_destroy(S);
+        vt_delaunay_destroy(dt);
+    }
+}
+
 int main(void)
 {
     static int32_t xy[2 * 5000];
@@ -516,6 +604,7 @@ int main(void)
     check_against_reference("cocircular-plus-centre", xy, n + 1, 2000, 0, 10);
     check_diagonal_invariance();
     check_sites_hull_continuity_status();
+    check_initial_owners();
     check_change_sets("change-set-grid", 1, 11, 0);
     check_change_sets("change-set-scattered", 0, 12, 0);
     check_change_sets("change-set-grid-hull-grows", 1, 13, 1);
