@@ -21,6 +21,7 @@ add_library(voroterra
   encoder/hierarchy.c
   encoder/report.c
   encoder/pool.c
+  encoder/feed.c
   stream/rangecoder.c
   stream/format.c
   stream/level.c

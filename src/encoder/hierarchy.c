@@ -23,11 +23,14 @@
 
 #include <math.h>
 #include <stdarg.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "common/alloc.h"
+#include "common/annotate.h"
+#include "encoder/feed.h"
 #include "encoder/pool.h"
 #include "interp/nn_raster.h"
 #include "interp/samples_internal.h"
@@ -100,8 +103,13 @@ struct vt_hierarchy {
     void (*digest)(vt_hierarchy *, uint32_t, double); /* what the stream's values go to */
     const uint32_t *mv, *pv; /* this step's tile moves (sample, previous tile), */
     size_t nmv;
-    uint32_t mvsite;   /* into this new tile, */
-    int moves_pending; /* not yet made: done before any new value is taken */
+    uint32_t mvsite;       /* into this new tile, */
+    int moves_pending;     /* not yet made: done before any new value is taken */
+    struct vt__feed *feed; /* grids, large tiles: the change set evaluated as it is found */
+    double *fval;          /* [n] the feed's values */
+    uint32_t feed_site;
+    int feeding;                /* helpers are on the feed */
+    atomic_int begun, feed_err; /* the helpers' triangle search, their first failure */
 
     double *vals;          /* per site value */
     uint32_t *site_sample; /* per site sample */
@@ -146,6 +154,8 @@ void vt_hierarchy_destroy(vt_hierarchy *h)
         return;
     al = h->al;
     vt__pool_destroy(h->pool);
+    vt__feed_destroy(h->feed);
+    vt__free(&h->al, h->fval);
     vt__free(&h->al, h->cuts);
     vt__nnr_destroy(h->nnr);
     vt__free(&al, h->rks);
@@ -793,16 +803,13 @@ static int eval_grid(vt_hierarchy *h, const uint32_t *ks, size_t n,
 
 /* The new values of change set ch[0..n) of site s: grids by local terms (a hull that
  * grew - never in the encoder - goes to the canonical evaluator), scattered samples
- * by the canonical evaluator.  begun: the status of vt__nnr_begin if it already ran
- * (alongside the change set's search, step_update), else BEGIN_LATER. */
-#define BEGIN_LATER 1
-static int eval_changed(vt_hierarchy *h, uint32_t s, const uint32_t *ch, size_t n, int begun)
+ * by the canonical evaluator. */
+static int eval_changed(vt_hierarchy *h, uint32_t s, const uint32_t *ch, size_t n)
 {
-    int r = begun;
+    int r;
     if (!h->nnr || n == 0)
         return eval_samples(h, ch, n, new_value);
-    if (r == BEGIN_LATER)
-        r = vt__nnr_begin(h->nnr, h->dt, h->vals, s, h->w, h->sx, h->sy, ch, n);
+    r = vt__nnr_begin(h->nnr, h->dt, h->vals, s, h->w, h->sx, h->sy, ch, n);
     if (r == VT_E_UNSUPPORTED)
         return eval_samples(h, ch, n, new_value);
     return r != VT_OK ? r : eval_grid(h, ch, n, new_value);
@@ -1112,52 +1119,168 @@ fail:
 
 /* ---- refinement ------------------------------------------------------------------- */
 
-/* The change set and the moves of new site s (samples.c) - for grids with large
- * tiles, with the evaluator's search for the triangles (nn_raster.c, without the
- * change set: same values) on a helper meanwhile; *begun its status, else BEGIN_LATER. */
-struct update_job {
-    vt_hierarchy *h;
-    uint32_t s;
-    const uint32_t *ch, *mv, *pv;
-    size_t nch, nmv;
-    int upd, beg;
-};
+/* ---- the change set, found and evaluated at once ----------------------------------
+ *
+ * For grids with large tiles the change set is evaluated while it is being found: the
+ * sample set hands out its interior rows as it walks them (a row hook) into a feed
+ * (feed.c), a helper first collects the evaluator's triangles - without the change
+ * set, which gives the same values - then evaluates the published rows block by
+ * block; the caller finds the set, makes the tile moves, then evaluates and digests
+ * the blocks in order.  The few other changed samples (at the new site, on hull edges)
+ * come after.  Same values and order of digests as the plain path. */
 
-static int update_part(void *ctx, unsigned worker, size_t begin, size_t end)
+/* Samples per tile from which the change set is found and evaluated at once: change
+ * sets of a few hundred samples and more (below, the narrower triangle search that
+ * waits for the set is cheaper). */
+#define FEED_TILES 48
+
+enum { BEGUN_NOT_YET = -1000 }; /* vt__nnr_begin has not returned */
+
+static void feed_row(void *ctx, const uint32_t *ks, size_t n)
 {
-    struct update_job *u = ctx;
-    vt_hierarchy *h = u->h;
-    size_t i;
-    (void)worker;
-    for (i = begin; i < end; i++) {
-        if (i == 0)
-            u->upd = vt_samples_update(h->S, h->dt, u->s, &u->ch, &u->nch, &u->mv, &u->pv, &u->nmv);
-        else
-            u->beg = vt__nnr_begin(h->nnr, h->dt, h->vals, u->s, h->w, h->sx, h->sy, NULL, 0);
+    vt__feed_append(((vt_hierarchy *)ctx)->feed, ks, n);
+}
+
+static inline void cpu_pause(void)
+{
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
+}
+
+/* Evaluate feed block b on this worker; a failure cancels the feed. */
+static void feed_eval(vt_hierarchy *h, unsigned worker, size_t b)
+{
+    size_t begin, end;
+    int r, none = 0;
+    vt__feed_range(h->feed, b, &begin, &end);
+    r = vt__nnr_eval(h->nnr, worker, vt__feed_items(h->feed) + begin, end - begin, h->fval + begin);
+    if (r != VT_OK) {
+        atomic_compare_exchange_strong(&h->feed_err, &none, r);
+        vt__feed_cancel(h->feed);
     }
+    vt__feed_done(h->feed, b);
+}
+
+/* A helper: the triangle search (helper 1), then blocks until none will come. */
+static void feed_task(void *ctx, unsigned worker)
+{
+    vt_hierarchy *h = ctx;
+    size_t b;
+    int c;
+    if (worker == 1) {
+        int r = vt__nnr_begin(h->nnr, h->dt, h->vals, h->feed_site, h->w, h->sx, h->sy, NULL, 0);
+        VT__HAPPENS_BEFORE(&h->begun); /* the collected triangles, for every worker */
+        atomic_store_explicit(&h->begun, r, memory_order_release);
+    } else {
+        while (atomic_load_explicit(&h->begun, memory_order_acquire) == BEGUN_NOT_YET)
+            cpu_pause();
+    }
+    if (atomic_load_explicit(&h->begun, memory_order_acquire) != VT_OK)
+        return;
+    VT__HAPPENS_AFTER(&h->begun);
+    while ((c = vt__feed_claim(h->feed, &b)) >= 0) {
+        if (c == 0)
+            cpu_pause(); /* the caller is still on the rows */
+        else
+            feed_eval(h, worker, b);
+    }
+}
+
+/* The change set and the moves of new site s (samples.c).  With h->feeding set on
+ * return, helpers are evaluating it (finish with feed_finish, or feed_stop). */
+static int step_update(vt_hierarchy *h, uint32_t s, const uint32_t **ch, size_t *nch,
+                       const uint32_t **mv, const uint32_t **pv, size_t *nmv)
+{
+    int r, begun;
+    h->feeding = 0;
+    if (!h->nnr || vt__pool_threads(h->pool) < 2 || h->nvalid < FEED_TILES * h->nsites)
+        return vt_samples_update(h->S, h->dt, s, ch, nch, mv, pv, nmv);
+    if (!h->feed) {
+        if ((r = vt__feed_create(&h->al, h->n, h->w, NNR_BLOCK, &h->feed)) != VT_OK)
+            return r;
+        VT__ATOMIC_VARIABLE(&h->begun, sizeof h->begun);
+        VT__ATOMIC_VARIABLE(&h->feed_err, sizeof h->feed_err);
+    }
+    if (!h->fval && !(h->fval = vt__alloc(&h->al, (h->n + 1) * sizeof *h->fval)))
+        return VT_E_NOMEM;
+    vt__feed_reset(h->feed);
+    atomic_store_explicit(&h->begun, BEGUN_NOT_YET, memory_order_relaxed);
+    atomic_store_explicit(&h->feed_err, 0, memory_order_relaxed);
+    h->feed_site = s;
+    vt__samples_set_row_hook(h->S, feed_row, h);
+    vt__pool_launch(h->pool, vt__pool_threads(h->pool) - 1, feed_task, h);
+    r = vt_samples_update(h->S, h->dt, s, ch, nch, mv, pv, nmv);
+    vt__samples_set_row_hook(h->S, NULL, NULL);
+    vt__feed_close(h->feed);
+    while ((begun = atomic_load_explicit(&h->begun, memory_order_acquire)) == BEGUN_NOT_YET)
+        cpu_pause();
+    VT__HAPPENS_AFTER(&h->begun);
+    if (r != VT_OK || begun != VT_OK) {
+        /* a failed search, or an insertion the evaluator does not cover (the hull
+         * grew): the plain path takes over */
+        vt__feed_cancel(h->feed);
+        vt__pool_join(h->pool);
+        return r != VT_OK ? r : begun == VT_E_UNSUPPORTED ? VT_OK : begun;
+    }
+    h->feeding = 1;
     return VT_OK;
 }
 
-/* Samples per tile from which the search runs alongside: change sets of a few hundred
- * samples and more (below, the narrower search that waits for the set is cheaper). */
-#define BEGIN_ALONGSIDE 48
-
-static int step_update(vt_hierarchy *h, uint32_t s, const uint32_t **ch, size_t *nch,
-                       const uint32_t **mv, const uint32_t **pv, size_t *nmv, int *begun)
+/* Stop a running feed without its values (a failure in between). */
+static void feed_stop(vt_hierarchy *h)
 {
-    struct update_job u;
+    if (h->feeding) {
+        vt__feed_cancel(h->feed);
+        vt__pool_join(h->pool);
+        h->feeding = 0;
+    }
+}
+
+/* The caller's part of a running feed: the moves, then blocks - digested in order as
+ * they finish, evaluated here while none is finished - then the other changed
+ * samples. */
+static int feed_finish(vt_hierarchy *h)
+{
+    struct vt__feed *f = h->feed;
+    const uint32_t *items = vt__feed_items(f), *xs;
+    size_t c = 0, b, nx, j, no = 0;
     int r;
-    *begun = BEGIN_LATER;
-    if (!h->nnr || vt__pool_threads(h->pool) < 2 || h->nvalid < BEGIN_ALONGSIDE * h->nsites)
-        return vt_samples_update(h->S, h->dt, s, ch, nch, mv, pv, nmv);
-    u.h = h, u.s = s, u.upd = u.beg = VT_OK;
-    if ((r = vt__pool_run(h->pool, 2, 1, update_part, &u)) != VT_OK)
+    flush_moves(h);
+    for (;;) {
+        int got;
+        if (c < vt__feed_blocks(f) && vt__feed_is_done(f, c)) {
+            size_t begin, end;
+            if (atomic_load_explicit(&h->feed_err, memory_order_relaxed) != 0)
+                break;
+            vt__feed_range(f, c, &begin, &end);
+            for (j = begin; j < end; j++)
+                new_value(h, items[j], h->fval[j]);
+            c++;
+            continue;
+        }
+        if ((got = vt__feed_claim(f, &b)) > 0)
+            feed_eval(h, 0, b);
+        else if (got < 0 && c == vt__feed_blocks(f))
+            break;
+        else
+            cpu_pause(); /* a helper is on block c */
+    }
+    vt__pool_join(h->pool);
+    h->feeding = 0;
+    if ((r = atomic_load_explicit(&h->feed_err, memory_order_relaxed)) != 0)
         return r;
-    if (u.upd != VT_OK)
-        return u.upd;
-    *ch = u.ch, *nch = u.nch, *mv = u.mv, *pv = u.pv, *nmv = u.nmv;
-    *begun = u.beg;
-    return VT_OK;
+    /* the changed samples no row held: the new site's own, those on hull edges */
+    xs = vt__samples_extras(h->S, &nx);
+    if ((r = vt__grow(&h->al, (void **)&h->oks, &h->cap_oks, nx + 1, sizeof *h->oks)) != VT_OK)
+        return r;
+    for (j = 0; j < nx; j++) {
+        if (h->is_site[xs[j]]) /* Sibson at a site is its value, exactly (weight 1) */
+            new_value(h, xs[j], h->vals[h->own[xs[j]]]);
+        else
+            h->oks[no++] = xs[j];
+    }
+    return eval_samples(h, h->oks, no, new_value);
 }
 
 static int step(vt_hierarchy *h, int *committed)
@@ -1166,7 +1289,7 @@ static int step(vt_hierarchy *h, int *committed)
     size_t nch, nmv, j;
     uint32_t m, p, s;
     int32_t x, y;
-    int r, which, begun;
+    int r, which;
 
     which = h->prm.select == VT_SELECT_LINF ? 1 : 0;
     if (h->hp[which].n == 0)
@@ -1193,7 +1316,7 @@ static int step(vt_hierarchy *h, int *committed)
     *committed = 1;
     if ((r = add_site(h, s, p)) != VT_OK)
         return r;
-    if ((r = step_update(h, s, &ch, &nch, &mv, &pv, &nmv, &begun)) != VT_OK)
+    if ((r = step_update(h, s, &ch, &nch, &mv, &pv, &nmv)) != VT_OK)
         return r;
     if (++h->epoch == 0) {
         memset(h->affstamp, 0, h->nsites * sizeof *h->affstamp);
@@ -1205,15 +1328,17 @@ static int step(vt_hierarchy *h, int *committed)
     /* (the changed samples' tiles: as their new values come in, new_value) */
     h->naff = 0;
     if ((r = vt__grow(&h->al, (void **)&h->aff, &h->cap_aff, 1 + nmv + nch, sizeof *h->aff)) !=
-        VT_OK)
+        VT_OK) {
+        feed_stop(h);
         return r;
+    }
     affect(h, s);
     for (j = 0; j < nmv; j++)
         affect(h, pv[j]);
     /* tile moves first (flush_moves: hidden behind the first evaluations), then the
      * new values */
     h->mv = mv, h->pv = pv, h->nmv = nmv, h->mvsite = s, h->moves_pending = 1;
-    if ((r = eval_changed(h, s, ch, nch, begun)) != VT_OK)
+    if ((r = h->feeding ? feed_finish(h) : eval_changed(h, s, ch, nch)) != VT_OK)
         return r;
     flush_moves(h); /* (an empty change set) */
     if (fabs(h->e[p]) > h->site_linf)

@@ -18,24 +18,8 @@
 #include <string.h>
 #include <time.h>
 
-/* Helgrind knows mutexes and condition variables, not C11 atomics: where the spin
- * paths synchronise by an atomic alone, tell it (client requests, a few no-op
- * instructions outside valgrind; absent without valgrind's headers). */
-#if defined(__has_include)
-#if __has_include(<valgrind/helgrind.h>)
-#include <valgrind/helgrind.h>
-#define VT__HAPPENS_BEFORE(a) ANNOTATE_HAPPENS_BEFORE(a)
-#define VT__HAPPENS_AFTER(a) ANNOTATE_HAPPENS_AFTER(a)
-#define VT__ATOMIC_VARIABLE(a, len) VALGRIND_HG_DISABLE_CHECKING(a, len) /* not a race */
-#endif
-#endif
-#ifndef VT__HAPPENS_BEFORE
-#define VT__HAPPENS_BEFORE(a) ((void)0)
-#define VT__HAPPENS_AFTER(a) ((void)0)
-#define VT__ATOMIC_VARIABLE(a, len) ((void)0)
-#endif
-
 #include "common/alloc.h"
+#include "common/annotate.h"
 
 #define MAX_THREADS 16
 #define MIN_PER_THREAD 256 /* queries below which a helper is not worth waking */
@@ -45,7 +29,8 @@ struct job {
     void *ctx;
     size_t begin, end;
     int status;
-    int stream; /* take blocks of the pool's stream instead of [begin, end) */
+    int stream;                          /* take blocks of the pool's stream instead */
+    void (*task)(void *ctx, unsigned w); /* or run this (vt__pool_launch) */
 };
 
 /* The job of vt__pool_stream, shared by its workers. */
@@ -88,6 +73,7 @@ struct vt__pool {
     unsigned active;     /* helpers taking part in this batch */
     atomic_uint pending; /* of those, still working (read without mu while spinning) */
     int quit;
+    unsigned launched; /* helpers of a vt__pool_launch not yet joined */
     struct stream st;
 };
 
@@ -117,6 +103,10 @@ static int stream_work(struct stream *s, unsigned worker)
 
 static int run_job(struct vt__pool *p, struct job *j, unsigned worker)
 {
+    if (j->task) {
+        j->task(j->ctx, worker);
+        return VT_OK;
+    }
     if (j->stream)
         return stream_work(&p->st, worker);
     return j->fn(j->ctx, worker, j->begin, j->end);
@@ -311,7 +301,7 @@ int vt__pool_run(struct vt__pool *p, size_t n, size_t min_per_thread, vt__pool_f
     chunk = (n + use - 1) / use;
     for (k = 0; k < use; k++) {
         struct job *j = &p->jobs[k];
-        j->fn = fn, j->ctx = ctx, j->stream = 0;
+        j->fn = fn, j->ctx = ctx, j->stream = 0, j->task = NULL;
         j->begin = k * chunk < n ? k * chunk : n;
         j->end = (k + 1) * chunk < n ? (k + 1) * chunk : n;
         j->status = VT_OK;
@@ -371,7 +361,7 @@ int vt__pool_stream(struct vt__pool *p, const size_t *cut, size_t nb, vt__pool_f
     if (use - 1 > nb - 1)
         use = (unsigned)nb; /* a helper per block beyond the caller's first, at most */
     for (k = 1; k < use; k++)
-        p->jobs[k].stream = 1, p->jobs[k].status = VT_OK;
+        p->jobs[k].stream = 1, p->jobs[k].task = NULL, p->jobs[k].status = VT_OK;
     start_helpers(p, use - 1); /* publishes the stream (release) */
     if (before)
         before(ctx);
@@ -405,4 +395,31 @@ int vt__pool_eval(struct vt__pool *p, const double *values, size_t n, const doub
     struct sibson_batch b;
     b.p = p, b.values = values, b.xy = xy, b.out = out;
     return vt__pool_run(p, n, MIN_PER_THREAD, sibson_range, &b);
+}
+
+unsigned vt__pool_launch(struct vt__pool *p, unsigned nh, void (*task)(void *ctx, unsigned worker),
+                         void *ctx)
+{
+    unsigned k;
+    if (nh > p->nstarted)
+        nh = p->nstarted;
+    p->launched = nh;
+    if (nh == 0)
+        return 0;
+    for (k = 1; k <= nh; k++)
+        p->jobs[k].task = task, p->jobs[k].ctx = ctx, p->jobs[k].stream = 0,
+        p->jobs[k].status = VT_OK;
+    start_helpers(p, nh);
+    return nh;
+}
+
+void vt__pool_join(struct vt__pool *p)
+{
+    unsigned k;
+    if (p->launched == 0)
+        return;
+    wait_helpers(p);
+    for (k = 1; k <= p->launched; k++)
+        p->jobs[k].task = NULL;
+    p->launched = 0;
 }

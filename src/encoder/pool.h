@@ -44,4 +44,11 @@ typedef void (*vt__pool_consume_fn)(void *ctx, size_t begin, size_t end);
 int vt__pool_stream(struct vt__pool *p, const size_t *cut, size_t nb, vt__pool_fn fn,
                     vt__pool_consume_fn consume, void (*before)(void *ctx), void *ctx);
 
+/* Run task(ctx, worker) on helpers 1..nh (at most the pool's threads - 1) and return
+ * at once: the caller does its own share meanwhile, then vt__pool_join waits for
+ * them (it must, before the pool's next job).  Returns the helpers started. */
+unsigned vt__pool_launch(struct vt__pool *p, unsigned nh, void (*task)(void *ctx, unsigned worker),
+                         void *ctx);
+void vt__pool_join(struct vt__pool *p);
+
 #endif

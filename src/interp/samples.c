@@ -43,6 +43,10 @@ struct vt_samples {
     size_t nchanged, nmoved, cap_changed, cap_moved, cap_prev;
     uint32_t *sortbuf; /* radix-sort scratch for `changed` */
     size_t cap_sortbuf;
+    uint32_t *xtra; /* grids: this update's reports outside the star's rows */
+    size_t nxtra, cap_xtra;
+    void (*row_hook)(void *ctx, const uint32_t *ks, size_t n); /* vt__samples_set_row_hook */
+    void *row_ctx;
     struct vt__disk *disks; /* grids: scratch of the star's circles */
     int64_t *spans;         /* and of their column ranges on one row */
     size_t cap_disks, cap_spans;
@@ -63,6 +67,7 @@ void vt_samples_destroy(vt_samples *S)
     vt__free(&al, S->seen);
     vt__free(&al, S->rep);
     vt__free(&al, S->changed);
+    vt__free(&al, S->xtra);
     vt__free(&al, S->sortbuf);
     vt__free(&al, S->disks);
     vt__free(&al, S->spans);
@@ -374,9 +379,12 @@ static int push(const struct vt_allocator *al, uint32_t **arr, size_t *n, size_t
 /* Report sample k as changed (once per update). */
 static int report(vt_samples *S, uint32_t k)
 {
+    int r;
     if (S->rep[k] == S->epoch)
         return VT_OK;
     S->rep[k] = S->epoch;
+    if (S->grid && (r = push(&S->al, &S->xtra, &S->nxtra, &S->cap_xtra, k)) != VT_OK)
+        return r; /* (grid_star reports inline: everything else is an extra) */
     return push(&S->al, &S->changed, &S->nchanged, &S->cap_changed, k);
 }
 
@@ -531,7 +539,7 @@ static int grid_star(vt_samples *S, const vt_delaunay *dt, uint32_t site)
     r0 = r0 < 0 ? 0 : r0, r1 = r1 > (int64_t)S->h - 1 ? (int64_t)S->h - 1 : r1;
     for (row = r0; row <= r1; row++) {
         int64_t *sp = S->spans, next = 0;
-        size_t ns = 0;
+        size_t ns = 0, first = S->nchanged;
         double y = (double)row * S->sy;
         int owners = y >= vy0 && y <= vy1;
         for (i = 0; i < nd; i++) {
@@ -567,6 +575,8 @@ static int grid_star(vt_samples *S, const vt_delaunay *dt, uint32_t site)
             }
             next = c > next ? c : next;
         }
+        if (S->row_hook && S->nchanged > first)
+            S->row_hook(S->row_ctx, S->changed + first, S->nchanged - first);
     }
     return VT_OK;
 }
@@ -683,7 +693,7 @@ int vt_samples_update(vt_samples *S, const vt_delaunay *dt, uint32_t site, const
 
     if (!S || !dt || site >= dt->npts || dt->vedge[site] < 0)
         return VT_E_INVALID;
-    S->nchanged = S->nmoved = 0;
+    S->nchanged = S->nmoved = S->nxtra = 0;
     if (++S->epoch == 0) {
         memset(S->seen, 0, (S->n + 1) * sizeof *S->seen);
         memset(S->rep, 0, (S->n + 1) * sizeof *S->rep);
@@ -767,4 +777,16 @@ const uint32_t *vt__samples_owners(const vt_samples *S)
 const uint8_t *vt__samples_classes(const vt_samples *S)
 {
     return S->cls;
+}
+
+void vt__samples_set_row_hook(vt_samples *S, void (*hook)(void *ctx, const uint32_t *ks, size_t n),
+                              void *ctx)
+{
+    S->row_hook = hook, S->row_ctx = ctx;
+}
+
+const uint32_t *vt__samples_extras(const vt_samples *S, size_t *n)
+{
+    *n = S->nxtra;
+    return S->xtra;
 }

@@ -15,4 +15,17 @@ enum { VT__CLS_INSIDE = 0, VT__CLS_HULL = 1, VT__CLS_OUTSIDE = 2, VT__CLS_NODATA
 const uint32_t *vt__samples_owners(const vt_samples *S);
 const uint8_t *vt__samples_classes(const vt_samples *S);
 
+/* Grids: the change set of each later update is also handed out as it is found - the
+ * samples strictly inside the new site's circumcircles and strictly inside the hull
+ * (the interior part, in ascending order), row by row: hook(ctx, ks, n) after each
+ * row with that row's samples (only for the duration of the call; ks may move).  The
+ * other samples of the change set (on hull edges, at the new site, or all of it when
+ * the hull grew) come from vt__samples_extras.  NULL: no hook. */
+void vt__samples_set_row_hook(vt_samples *S, void (*hook)(void *ctx, const uint32_t *ks, size_t n),
+                              void *ctx);
+
+/* Grids: the samples of the last update's change set that no row hook saw, ascending
+ * only within the parts they come from; [*n], valid until the next update. */
+const uint32_t *vt__samples_extras(const vt_samples *S, size_t *n);
+
 #endif

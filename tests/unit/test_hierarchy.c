@@ -106,6 +106,9 @@ static void grid_case(const char *name, uint32_t w, uint32_t hh, double holes, i
     prm.select = select;
     prm.quant_step = quant;
     prm.grid_sx = g_sx, prm.grid_sy = g_sy;
+    /* helper threads whatever the machine: the parallel paths (change sets found and
+     * evaluated at once, streamed digests) are checked at every step too */
+    prm.threads = seed % 2 ? 3 : 2;
     r = vt_hierarchy_create_grid(z, w, hh, &prm, NULL, &h);
     CHECK(r == VT_OK, "%s: create: %s", name, vt_strerror(r));
     if (r == VT_OK) {
