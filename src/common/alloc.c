@@ -96,17 +96,27 @@ int vt__grow(const struct vt_allocator *al, void **ptr, size_t *cap, size_t need
     return VT_OK;
 }
 
+#if defined(__linux__) && (defined(MADV_POPULATE_WRITE) || defined(MADV_HUGEPAGE))
+/* madvise(advice) over the whole units of a block of at least min bytes that came from
+ * the default allocator (a caller's allocator is left alone); advice only, a failure
+ * (an older kernel) changes nothing. */
+static void advise(const struct vt_allocator *al, void *ptr, size_t bytes, size_t min,
+                   uintptr_t unit, int advice)
+{
+    uintptr_t a, b;
+    if (!ptr || al->alloc != default_alloc || bytes < min)
+        return;
+    a = ((uintptr_t)ptr + unit - 1) & ~(unit - 1);
+    b = ((uintptr_t)ptr + bytes) & ~(unit - 1);
+    if (b > a)
+        (void)madvise((void *)a, b - a, advice);
+}
+#endif
+
 void vt__prefault(const struct vt_allocator *al, void *ptr, size_t bytes)
 {
 #if defined(__linux__) && defined(MADV_POPULATE_WRITE)
-    const uintptr_t page = 4096;
-    uintptr_t a, b;
-    if (!ptr || al->alloc != default_alloc || bytes < ((size_t)256 << 10))
-        return;
-    a = ((uintptr_t)ptr + page - 1) & ~(page - 1);
-    b = ((uintptr_t)ptr + bytes) & ~(page - 1);
-    if (b > a)
-        (void)madvise((void *)a, b - a, MADV_POPULATE_WRITE); /* advice only: failure is fine */
+    advise(al, ptr, bytes, (size_t)256 << 10, 4096, MADV_POPULATE_WRITE);
 #else
     (void)al, (void)ptr, (void)bytes;
 #endif
@@ -115,14 +125,7 @@ void vt__prefault(const struct vt_allocator *al, void *ptr, size_t bytes)
 void vt__advise_huge(const struct vt_allocator *al, void *ptr, size_t bytes)
 {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
-    const uintptr_t huge = (uintptr_t)2 << 20;
-    uintptr_t a, b;
-    if (!ptr || al->alloc != default_alloc || bytes < ((size_t)64 << 20))
-        return;
-    a = ((uintptr_t)ptr + huge - 1) & ~(huge - 1);
-    b = ((uintptr_t)ptr + bytes) & ~(huge - 1);
-    if (b > a)
-        (void)madvise((void *)a, b - a, MADV_HUGEPAGE); /* advice only: failure is fine */
+    advise(al, ptr, bytes, (size_t)64 << 20, (uintptr_t)2 << 20, MADV_HUGEPAGE);
 #else
     (void)al, (void)ptr, (void)bytes;
 #endif

@@ -10,10 +10,12 @@
  *
  * One step: the top tile of the rule's heap names the sample to insert;
  * the sample set (src/interp/samples.c) reports exactly the samples whose value can
- * change and those whose tile changed; we re-evaluate the former (grids: by local
- * terms, src/interp/nn_raster.c, row by row on the pool's threads; scattered samples
- * and the few hull-edge samples: the canonical Sibson interpolant), move the latter
- * between tile lists, keep or rescan the affected tiles' maxima and re-key them in
+ * change and those whose tile changed; we move the latter between tile lists and
+ * re-evaluate the former (grids: by local terms, src/interp/nn_raster.c, in blocks of
+ * rows on the pool's threads - for large tiles while the set is still being found,
+ * src/encoder/feed.c; scattered samples and the few hull-edge samples: the canonical
+ * Sibson interpolant), digesting the new values in order into tile sums and maxima
+ * (kept lazily: a lowered maximum leaves a bound), and re-key the affected tiles in
  * both heaps.  Costs are proportional to what changed (the created circumcircles and
  * the affected tiles), never a full pass.
  */

@@ -7,7 +7,10 @@
  * change list (ascending sample indices), which keeps each thread's walks short.
  * Because each value is a function of the site set and the query alone, the split
  * changes no bit of the result.  Small batches stay on the caller's thread: a
- * hand-off costs a few microseconds.
+ * hand-off costs a few microseconds.  Three kinds of job: ranges split once
+ * (vt__pool_run), a stream of blocks taken in turn whose results the caller digests in
+ * order meanwhile (vt__pool_stream), and tasks the helpers run while the caller does
+ * something else (vt__pool_launch / vt__pool_join: the encoder's feed).
  */
 #define _POSIX_C_SOURCE 200809L /* clock_gettime */
 #include "encoder/pool.h"

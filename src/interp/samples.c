@@ -173,55 +173,60 @@ static int classify(const vt_delaunay *dt, double x, double y, int32_t *t)
  * not at a site: on the hull), exact predicates, no walks. */
 #define FEW_SITES 16
 
-static void init_few(vt_samples *S, const vt_delaunay *dt)
+struct few {
+    struct vt__pt he[2 * FEW_SITES + 2]; /* the hull edges, CCW */
+    size_t nh;
+};
+
+static void few_hull(const vt_delaunay *dt, struct few *fw)
 {
-    struct vt__pt he[2 * FEW_SITES + 2];
-    size_t nh = 0, i, t;
+    size_t t;
+    fw->nh = 0;
     for (t = 0; t < dt->ntri; t++) {
         const uint32_t *v = dt->tri[t].v;
         int j;
         if (vt__tri_is_inf(dt, (int32_t)t))
             continue;
-        for (j = 0; j < 3 && nh < FEW_SITES + 1; j++)
-            if (vt__tri_is_inf(dt, vt__tri_of(vt__twin(dt, (int32_t)(4 * t) + j))))
-                he[2 * nh] = dt->pts[v[j]], he[2 * nh + 1] = dt->pts[v[(j + 1) % 3]], nh++;
-    }
-    for (i = 0; i < S->n; i++) {
-        double x, y;
-        uint32_t best = 0, k;
-        int out = 0, on = 0, at = 0;
-        size_t j;
-        S->owner[i] = VT_NO_SITE;
-        S->cls[i] = CLS_NODATA;
-        if (!is_valid(S, i))
-            continue;
-        vt_samples_position(S, i, &x, &y);
-        for (k = 0; k < dt->npts; k++) {
-            int c = k ? vt__closer_q(dt->pts[k], dt->pts[best], x, y) : 0;
-            if (k && (c < 0 || (c == 0 && vt__pt_less(dt->pts[k], dt->pts[best]))))
-                best = k;
-            at |= dt->pts[k].x == x && dt->pts[k].y == y;
-        }
-        for (j = 0; j < nh && !out; j++) {
-            int o = vt__orient2d_q(he[2 * j], he[2 * j + 1], x, y);
-            out = o < 0, on |= o == 0;
-        }
-        S->owner[i] = best;
-        S->cls[i] = (uint8_t)(out ? CLS_OUTSIDE : on && !at ? CLS_HULL : CLS_INSIDE);
+        for (j = 0; j < 3 && fw->nh < FEW_SITES + 1; j++)
+            if (vt__tri_is_inf(dt, vt__tri_of(vt__twin(dt, (int32_t)(4 * t) + j)))) {
+                fw->he[2 * fw->nh] = dt->pts[v[j]];
+                fw->he[2 * fw->nh + 1] = dt->pts[v[(j + 1) % 3]];
+                fw->nh++;
+            }
     }
 }
 
-/* Owners and classes of all samples, in index order, each walk starting where the
- * previous one ended. */
+static void few_sample(const vt_delaunay *dt, const struct few *fw, double x, double y,
+                       uint32_t *owner, uint8_t *cls)
+{
+    uint32_t best = 0, k;
+    int out = 0, on = 0, at = 0;
+    size_t j;
+    for (k = 0; k < dt->npts; k++) {
+        int c = k ? vt__closer_q(dt->pts[k], dt->pts[best], x, y) : 0;
+        if (k && (c < 0 || (c == 0 && vt__pt_less(dt->pts[k], dt->pts[best]))))
+            best = k;
+        at |= dt->pts[k].x == x && dt->pts[k].y == y;
+    }
+    for (j = 0; j < fw->nh && !out; j++) {
+        int o = vt__orient2d_q(fw->he[2 * j], fw->he[2 * j + 1], x, y);
+        out = o < 0, on |= o == 0;
+    }
+    *owner = best;
+    *cls = (uint8_t)(out ? CLS_OUTSIDE : on && !at ? CLS_HULL : CLS_INSIDE);
+}
+
+/* Owners and classes of all samples, in index order: directly over few sites, else by
+ * walks each starting where the previous one ended. */
 static int init_all(vt_samples *S, const vt_delaunay *dt)
 {
     uint32_t hint = VT_NO_SITE;
     int32_t t = -1;
     size_t i;
-    if (dt->npts <= FEW_SITES) {
-        init_few(S, dt);
-        return VT_OK;
-    }
+    struct few fw;
+    int few = dt->npts <= FEW_SITES;
+    if (few)
+        few_hull(dt, &fw);
     for (i = 0; i < S->n; i++) {
         double x, y;
         int r;
@@ -230,6 +235,10 @@ static int init_all(vt_samples *S, const vt_delaunay *dt)
         if (!is_valid(S, i))
             continue;
         vt_samples_position(S, i, &x, &y);
+        if (few) {
+            few_sample(dt, &fw, x, y, &S->owner[i], &S->cls[i]);
+            continue;
+        }
         if ((r = vt_delaunay_nearest(dt, x, y, hint, &S->owner[i])) != VT_OK)
             return r;
         hint = S->owner[i];
