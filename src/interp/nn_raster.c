@@ -535,6 +535,7 @@ int vt__nnr_begin(struct vt__nnr *r, const vt_delaunay *dt, const double *values
                   uint32_t w, uint32_t sx, uint32_t sy, const uint32_t *ch, size_t nch)
 {
     size_t i;
+    uint32_t row, row0;
     int st;
     if (dt->last_kind == 2)
         return VT_E_UNSUPPORTED; /* the hull grew: samples outside the old one changed too */
@@ -542,8 +543,11 @@ int vt__nnr_begin(struct vt__nnr *r, const vt_delaunay *dt, const double *values
     r->fref = values[s];
     r->ch = ch, r->nch = nch;
     r->bx0 = r->by0 = INFINITY, r->bx1 = r->by1 = -INFINITY;
-    for (i = 0; i < nch; i++) {
-        double x = (double)(ch[i] % w) * sx, y = (double)(ch[i] / w) * sy;
+    for (i = 0, row = 0, row0 = 0; i < nch; i++) {
+        double x, y;
+        if (ch[i] < row0 || ch[i] - row0 >= w) /* a new row: one division per row */
+            row = ch[i] / w, row0 = row * w;
+        x = (double)(ch[i] - row0) * sx, y = (double)row * sy;
         r->bx0 = x < r->bx0 ? x : r->bx0, r->bx1 = x > r->bx1 ? x : r->bx1;
         r->by0 = y < r->by0 ? y : r->by0, r->by1 = y > r->by1 ? y : r->by1;
         if (i < 64) /* the positions the search's filter tests, once */

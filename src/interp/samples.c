@@ -560,9 +560,9 @@ static int grid_star(vt_samples *S, const vt_delaunay *dt, uint32_t site)
             sp[2 * j] = lo, sp[2 * j + 1] = hi;
             ns++;
         }
-        if (ns > 0) { /* room for the whole row: reports below are plain stores */
-            int64_t width = sp[2 * ns - 1] - sp[0] + 1;
-            for (i = 1; i < ns; i++)
+        if (ns > 0) {          /* room for the whole row: reports below are plain stores */
+            int64_t width = 0; /* the union spans sp[0] .. the largest hi of any span */
+            for (i = 0; i < ns; i++)
                 width = sp[2 * i + 1] - sp[0] + 1 > width ? sp[2 * i + 1] - sp[0] + 1 : width;
             if ((r = vt__grow(&S->al, (void **)&S->changed, &S->cap_changed,
                               S->nchanged + (size_t)width, sizeof *S->changed)) != VT_OK)

@@ -360,6 +360,38 @@ static void bad_input(void)
     vt_hierarchy_destroy(NULL);
 }
 
+/* Larger grids refined until every error is zero, one thread and two: the change sets'
+ * row walks at every stage (circles clipped at the borders, spans sharing a first
+ * column - a row once got less room than its union needed, which only the sanitizers
+ * saw), then the final state against a recomputation. */
+static void to_zero(const char *name, uint32_t w, uint32_t hh, unsigned threads, uint64_t seed)
+{
+    float *z = malloc((size_t)w * hh * sizeof *z);
+    struct vt_hierarchy_params prm;
+    struct vt_hierarchy_info info;
+    vt_hierarchy *h = NULL;
+    size_t k;
+    int r;
+    for (k = 0; k < (size_t)w * hh; k++)
+        z[k] =
+            (float)floor(terrain((double)(k % w) * 0.7, (double)(k / w) * 0.9) + 8 * t_unif(&seed));
+    vt_hierarchy_params_default(&prm);
+    prm.threads = threads;
+    r = vt_hierarchy_create_grid(z, w, hh, &prm, NULL, &h);
+    CHECK(r == VT_OK, "%s: create: %s", name, vt_strerror(r));
+    if (r == VT_OK) {
+        r = vt_hierarchy_run(h, NULL, NULL);
+        vt_hierarchy_info(h, &info);
+        CHECK(r == VT_OK && info.linf == 0.0, "%s: run %s, Einf %g", name, vt_strerror(r),
+              info.linf);
+        r = vt_hierarchy_verify(h);
+        CHECK(r == VT_OK, "%s: final state: %s", name, vt_hierarchy_errmsg(h));
+        check_global_errors(name, h, 0);
+    }
+    vt_hierarchy_destroy(h);
+    free(z);
+}
+
 int main(void)
 {
     bad_input();
@@ -374,6 +406,8 @@ int main(void)
      * quantisation error, which must never be "refined" by inserting the site again) */
     grid_case("grid-quant-l2", 40, 30, 0.1, VT_SELECT_L2, 600, 9, 0.7);
     grid_case("grid-quant-linf-to-end", 16, 12, 0.0, VT_SELECT_LINF, 1000, 10, 0.7);
+    to_zero("to-zero-120x120-1-thread", 120, 120, 1, 21);
+    to_zero("to-zero-97x61-2-threads", 97, 61, 2, 22);
     /* anisotropic grids (geographic spacing in true proportions): sample (c, r) at
      * lattice (c*sx, r*sy) */
     g_sx = 7, g_sy = 5;

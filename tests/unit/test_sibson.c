@@ -587,6 +587,90 @@ static void check_initial_owners(void)
     }
 }
 
+/* Exact incircle of small lattice points: > 0 when d is strictly inside circle abc (CCW). */
+static int incircle_small(const int32_t *a, const int32_t *b, const int32_t *c, int64_t dx,
+                          int64_t dy)
+{
+    int64_t ax = a[0] - dx, ay = a[1] - dy, bx = b[0] - dx, by = b[1] - dy, cx = c[0] - dx,
+            cy = c[1] - dy;
+    __int128 det = (__int128)(ax * ax + ay * ay) * (bx * cy - by * cx) -
+                   (__int128)(bx * bx + by * by) * (ax * cy - ay * cx) +
+                   (__int128)(cx * cx + cy * cy) * (ax * by - ay * bx);
+    return det > 0 ? 1 : det < 0 ? -1 : 0;
+}
+
+/* First insertions into fresh grid sample sets - anywhere, or on and next to each
+ * border: the star's circles reach past the grid, so rows have spans clipped to
+ * column 0
+ * (a row once got less room than such a union needed; the sanitizer builds catch any
+ * overrun), and the interior change set equals a brute force over the created circles. */
+static void check_border_stars(void)
+{
+    uint64_t seed = 5;
+    int rep;
+    for (rep = 0; rep < 400; rep++) {
+        uint32_t W = 16 + (uint32_t)(rep % 29), H = 12 + (uint32_t)(rep % 17), id, k;
+        int32_t corners[8], x, y;
+        uint32_t *tri = NULL;
+        const uint32_t *ch, *mv, *pv;
+        const uint8_t *cls;
+        size_t nch, nmv, nt = 0, i, bad = 0, want = 0, got = 0;
+        uint8_t *in = calloc((size_t)W * H, 1);
+        vt_delaunay *dt;
+        vt_samples *S = NULL;
+        corners[0] = 0, corners[1] = 0, corners[2] = (int32_t)W - 1, corners[3] = 0;
+        corners[4] = (int32_t)W - 1, corners[5] = (int32_t)H - 1, corners[6] = 0;
+        corners[7] = (int32_t)H - 1;
+        vt_delaunay_create(0, NULL, &dt);
+        vt_delaunay_insert_batch(dt, 4, corners, NULL, NULL);
+        vt_samples_create_grid(dt, W, H, NULL, NULL, &S);
+        x = 1 + t_randint(&seed, (int32_t)W - 2), y = 1 + t_randint(&seed, (int32_t)H - 2);
+        switch (rep % 5) { /* on or next to a border, or anywhere */
+        case 0: x = rep % 2; break;
+        case 1: y = rep % 2; break;
+        case 2: x = (int32_t)W - 1 - rep % 2; break;
+        case 3: y = (int32_t)H - 1 - rep % 2; break;
+        default: break;
+        }
+        if (vt_delaunay_insert(dt, x, y, VT_NO_SITE, &id) != VT_OK ||
+            vt_samples_update(S, dt, id, &ch, &nch, &mv, &pv, &nmv) != VT_OK) {
+            CHECK(0, "border star %d: insertion or update failed", rep);
+            goto next;
+        }
+        vt_delaunay_triangles(dt, NULL, 0, &nt);
+        tri = malloc(3 * nt * sizeof *tri + 1);
+        vt_delaunay_triangles(dt, tri, nt, &nt);
+        cls = vt__samples_classes(S);
+        for (i = 0; i < nch; i++)
+            in[ch[i]] = 1;
+        for (k = 0; k < W * H; k++) {
+            int64_t qx = k % W, qy = k / W;
+            int inside = 0;
+            size_t t;
+            if (cls[k] != VT__CLS_INSIDE || (qx == x && qy == y))
+                continue; /* the interior part only: not at the site, not on the hull */
+            for (t = 0; t < nt && !inside; t++) {
+                int32_t p[3][2];
+                int j, star = 0;
+                for (j = 0; j < 3; j++) {
+                    vt_delaunay_site(dt, tri[3 * t + j], &p[j][0], &p[j][1]);
+                    star |= tri[3 * t + j] == id;
+                }
+                inside = star && incircle_small(p[0], p[1], p[2], qx, qy) > 0;
+            }
+            want += (size_t)inside, got += in[k];
+            bad += (size_t)(inside != in[k]);
+        }
+        CHECK(bad == 0, "border star %d (%ux%u, site %d,%d): %zu of %zu interior samples wrong",
+              rep, W, H, x, y, bad, want);
+    next:
+        free(tri);
+        free(in);
+        vt_samples_destroy(S);
+        vt_delaunay_destroy(dt);
+    }
+}
+
 int main(void)
 {
     static int32_t xy[2 * 5000];
@@ -605,6 +689,7 @@ int main(void)
     check_diagonal_invariance();
     check_sites_hull_continuity_status();
     check_initial_owners();
+    check_border_stars();
     check_change_sets("change-set-grid", 1, 11, 0);
     check_change_sets("change-set-scattered", 0, 12, 0);
     check_change_sets("change-set-grid-hull-grows", 1, 13, 1);
