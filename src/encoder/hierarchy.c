@@ -1196,8 +1196,13 @@ static int step_update(vt_hierarchy *h, uint32_t s, const uint32_t **ch, size_t 
 {
     int r, begun;
     h->feeding = 0;
-    if (!h->nnr || vt__pool_threads(h->pool) < 2 || h->nvalid < FEED_TILES * h->nsites)
+    if (!h->nnr || vt__pool_threads(h->pool) < 2 || h->nvalid < FEED_TILES * h->nsites) {
+        if (h->feed) { /* tiles only get smaller: 12 bytes per sample back for the sites */
+            vt__feed_destroy(h->feed), h->feed = NULL;
+            vt__free(&h->al, h->fval), h->fval = NULL;
+        }
         return vt_samples_update(h->S, h->dt, s, ch, nch, mv, pv, nmv);
+    }
     if (!h->feed) {
         if ((r = vt__feed_create(&h->al, h->n, h->w, NNR_BLOCK, &h->feed)) != VT_OK)
             return r;
