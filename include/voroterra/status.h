@@ -66,7 +66,10 @@ VT_API const char *vt_version_string(void);
  * which case growing arrays are moved with alloc + copy + free (which briefly holds
  * both blocks); with realloc(opaque, ptr, size) (NULL on failure, old block intact)
  * large arrays can grow in place.  Passing a NULL allocator pointer selects the C
- * library's malloc/realloc/free.  The struct is copied at create time.
+ * library's malloc/realloc/free.  The struct is copied at create time.  A hierarchy
+ * (voroterra/hierarchy.h) with more than one thread also calls it from its helper
+ * threads, concurrently with the caller's: it must then be thread-safe (the C
+ * library's is).
  */
 struct vt_allocator {
     void *(*alloc)(void *opaque, size_t size);
