@@ -4,6 +4,7 @@ add_library(voroterra
   common/status.c
   common/alloc.c
   common/crc32.c
+  common/sort.c
   delaunay/predicates.c
   delaunay/spatial_sort.c
   delaunay/delaunay.c

@@ -120,12 +120,13 @@ void vt__feed_cancel(struct vt__feed *f)
     pthread_mutex_unlock(&f->mu);
 }
 
-/* The end of a block from item `start`: the first row end at or after start + block,
- * not beyond the published `avail` (published rows are whole). */
-static size_t cut(const struct vt__feed *f, size_t start, size_t avail)
+size_t vt__rows_cut(const uint32_t *ks, size_t start, size_t n, uint32_t w, size_t block)
 {
-    size_t j = start + f->block - 1, row_end = ((size_t)f->items[j] / f->w + 1) * f->w;
-    for (j++; j < avail && f->items[j] < row_end; j++)
+    size_t j, row_end;
+    if (n - start < block)
+        return n;
+    j = start + block - 1, row_end = ((size_t)ks[j] / w + 1) * w;
+    for (j++; j < n && ks[j] < row_end; j++)
         ;
     return j;
 }
@@ -148,10 +149,8 @@ int vt__feed_claim(struct vt__feed *f, size_t *b)
     start = f->next;
     if (f->cancelled) {
         r = -1;
-    } else if (avail - start >= f->block) {
-        end = cut(f, start, avail);
-    } else if (closed && avail > start) {
-        end = avail;
+    } else if (avail - start >= f->block || (closed && avail > start)) {
+        end = vt__rows_cut(f->items, start, avail, f->w, f->block); /* published rows are whole */
     } else {
         r = closed ? -1 : 0;
     }

@@ -45,6 +45,11 @@ const uint32_t *vt__feed_items(const struct vt__feed *f);
 size_t vt__feed_blocks(struct vt__feed *f);
 size_t vt__feed_count(struct vt__feed *f); /* items appended so far */
 
+/* The end of a block of ascending grid samples ks[start..n) (a grid w wide): the first
+ * row end at or after start + block, or n when fewer remain.  Shared with the
+ * encoder's batch blocks. */
+size_t vt__rows_cut(const uint32_t *ks, size_t start, size_t n, uint32_t w, size_t block);
+
 /* Block b is evaluated (its results visible to whoever sees it done). */
 void vt__feed_done(struct vt__feed *f, size_t b);
 int vt__feed_is_done(const struct vt__feed *f, size_t b);

@@ -778,18 +778,8 @@ static int eval_grid(vt_hierarchy *h, const uint32_t *ks, size_t n,
         if ((r = vt__grow(&h->al, (void **)&h->cuts, &h->cap_cuts, nr / NNR_BLOCK + 2,
                           sizeof *h->cuts)) != VT_OK)
             return r;
-        nb = 0, h->cuts[0] = 0;
-        if (nr > 0) { /* rks ascends: a block may end where a sample is past its row */
-            size_t row_end = ((size_t)h->rks[0] / h->w + 1) * h->w;
-            for (j = 1; j < nr; j++) {
-                if (h->rks[j] < row_end)
-                    continue;
-                if (j - h->cuts[nb] >= NNR_BLOCK)
-                    h->cuts[++nb] = j;
-                row_end = ((size_t)h->rks[j] / h->w + 1) * h->w;
-            }
-        }
-        h->cuts[++nb] = nr;
+        for (nb = 0, h->cuts[0] = 0; h->cuts[nb] < nr; nb++) /* rks ascends */
+            h->cuts[nb + 1] = vt__rows_cut(h->rks, h->cuts[nb], nr, h->w, NNR_BLOCK);
         h->digest = fn;
         if (nr > 0 && (r = vt__pool_stream(h->pool, h->cuts, nb, nnr_range, digest_range,
                                            stream_prelude, h)) != VT_OK)
@@ -1143,13 +1133,6 @@ static void feed_row(void *ctx, const uint32_t *ks, size_t n)
     vt__feed_append(((vt_hierarchy *)ctx)->feed, ks, n);
 }
 
-static inline void cpu_pause(void)
-{
-#if defined(__x86_64__) || defined(__i386__)
-    __builtin_ia32_pause();
-#endif
-}
-
 /* Evaluate feed block b on this worker; a failure cancels the feed. */
 static void feed_eval(vt_hierarchy *h, unsigned worker, size_t b)
 {
@@ -1176,14 +1159,14 @@ static void feed_task(void *ctx, unsigned worker)
         atomic_store_explicit(&h->begun, r, memory_order_release);
     } else {
         while (atomic_load_explicit(&h->begun, memory_order_acquire) == BEGUN_NOT_YET)
-            cpu_pause();
+            vt__cpu_relax();
     }
     if (atomic_load_explicit(&h->begun, memory_order_acquire) != VT_OK)
         return;
     VT__HAPPENS_AFTER(&h->begun);
     while ((c = vt__feed_claim(h->feed, &b)) >= 0) {
         if (c == 0)
-            cpu_pause(); /* the caller is still on the rows */
+            vt__cpu_relax(); /* the caller is still on the rows */
         else
             feed_eval(h, worker, b);
     }
@@ -1221,7 +1204,7 @@ static int step_update(vt_hierarchy *h, uint32_t s, const uint32_t **ch, size_t 
     vt__samples_set_row_hook(h->S, NULL, NULL);
     vt__feed_close(h->feed);
     while ((begun = atomic_load_explicit(&h->begun, memory_order_acquire)) == BEGUN_NOT_YET)
-        cpu_pause();
+        vt__cpu_relax();
     VT__HAPPENS_AFTER(&h->begun);
     if (r != VT_OK || begun != VT_OK) {
         /* a failed search, or an insertion the evaluator does not cover (the hull
@@ -1271,7 +1254,7 @@ static int feed_finish(vt_hierarchy *h)
         else if (got < 0 && c == vt__feed_blocks(f))
             break;
         else
-            cpu_pause(); /* a helper is on block c */
+            vt__cpu_relax(); /* a helper is on block c */
     }
     vt__pool_join(h->pool);
     h->feeding = 0;

@@ -320,14 +320,6 @@ int vt__pool_run(struct vt__pool *p, size_t n, size_t min_per_thread, vt__pool_f
     return r;
 }
 
-/* Pause between polls of a flag another core is about to set. */
-static inline void cpu_relax(void)
-{
-#if defined(__x86_64__) || defined(__i386__)
-    __builtin_ia32_pause();
-#endif
-}
-
 int vt__pool_stream(struct vt__pool *p, const size_t *cut, size_t nb, vt__pool_fn fn,
                     vt__pool_consume_fn consume, void (*before)(void *ctx), void *ctx)
 {
@@ -384,7 +376,7 @@ int vt__pool_stream(struct vt__pool *p, const size_t *cut, size_t nb, vt__pool_f
             continue;
         }
         while (atomic_load_explicit(&s->done[c], memory_order_acquire) != s->stamp)
-            cpu_relax(); /* a helper is on block c: a few microseconds; then the
+            vt__cpu_relax(); /* a helper is on block c: a few microseconds; then the
                             next turn consumes it */
     }
     /* after a failure: no block is started any more; let the running ones end */

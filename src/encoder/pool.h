@@ -51,4 +51,13 @@ unsigned vt__pool_launch(struct vt__pool *p, unsigned nh, void (*task)(void *ctx
                          void *ctx);
 void vt__pool_join(struct vt__pool *p);
 
+/* Pause between polls of a flag another thread is about to set (x86: the pause
+ * instruction, which also leaves a sibling hyperthread its share of the core). */
+static inline void vt__cpu_relax(void)
+{
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
+}
+
 #endif

@@ -49,6 +49,7 @@
 #include <string.h>
 
 #include "common/alloc.h"
+#include "common/sort.h"
 #include "delaunay/dt_internal.h"
 #include "interp/disk.h"
 
@@ -103,7 +104,7 @@ struct vt__nnr {
     size_t ne, cap_e;
     struct ent *e2; /* scratch for the sort */
     size_t cap_e2;
-    uint32_t *perm;
+    uint32_t *perm; /* [2 ne]: the slots and the sort's scratch */
     size_t cap_perm;
     unsigned nwork;
     struct work {
@@ -308,6 +309,7 @@ static int collect_all(struct vt__nnr *r)
 static int sort_entries(struct vt__nnr *r)
 {
     size_t i, n = r->ne;
+    uint32_t *ts;
     struct ent *t;
     int st, sorted = 1;
     for (i = 1; i < n && sorted; i++)
@@ -317,42 +319,12 @@ static int sort_entries(struct vt__nnr *r)
     if ((st = vt__grow(&r->al, (void **)&r->perm, &r->cap_perm, 2 * n, sizeof *r->perm)) != VT_OK ||
         (st = vt__grow(&r->al, (void **)&r->e2, &r->cap_e2, n, sizeof *r->e2)) != VT_OK)
         return st;
-    for (i = 0; i < n; i++)
-        r->perm[i] = (uint32_t)i;
-    if (n <= 32) { /* insertion sort of the indices by slot */
-        for (i = 1; i < n; i++) {
-            uint32_t x = r->perm[i];
-            size_t j = i;
-            for (; j > 0 && r->e[r->perm[j - 1]].t > r->e[x].t; j--)
-                r->perm[j] = r->perm[j - 1];
-            r->perm[j] = x;
-        }
-    } else {
-        /* slots are distinct: a plain index sort (radix by 11-bit digits) */
-        uint32_t *a = r->perm, *b = r->perm + n;
-        size_t pass, bits = 0, c;
-        for (c = 0; c < n; c++)
-            bits |= (size_t)r->e[c].t;
-        for (pass = 0; pass == 0 || (bits >> (11 * pass)) != 0; pass++) {
-            size_t cnt[2048], sum = 0, sh = 11 * pass;
-            uint32_t *tmp;
-            memset(cnt, 0, sizeof cnt);
-            for (c = 0; c < n; c++)
-                cnt[((size_t)r->e[a[c]].t >> sh) & 2047]++;
-            for (c = 0; c < 2048; c++) {
-                size_t k = cnt[c];
-                cnt[c] = sum, sum += k;
-            }
-            for (c = 0; c < n; c++)
-                b[cnt[((size_t)r->e[a[c]].t >> sh) & 2047]++] = a[c];
-            tmp = a, a = b, b = tmp;
-        }
-        if (a != r->perm)
-            memcpy(r->perm, a, n * sizeof *a);
-    }
+    for (i = 0; i < n; i++) /* the slots (distinct, below ntri); tidx leads back */
+        r->perm[i] = (uint32_t)r->e[i].t;
+    ts = vt__sort_u32(r->perm, r->perm + n, n, r->dt->ntri);
     for (i = 0; i < n; i++) {
-        r->e2[i] = r->e[r->perm[i]];
-        r->tidx[r->e2[i].t] = (uint32_t)i;
+        r->e2[i] = r->e[r->tidx[ts[i]]];
+        r->tidx[ts[i]] = (uint32_t)i;
     }
     t = r->e, r->e = r->e2, r->e2 = t;
     i = r->cap_e, r->cap_e = r->cap_e2, r->cap_e2 = i;

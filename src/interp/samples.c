@@ -18,6 +18,7 @@
 #include "delaunay/dt_internal.h"
 #include "voroterra/sibson.h"
 #include "common/alloc.h"
+#include "common/sort.h"
 #include "interp/disk.h"
 #include "interp/samples_internal.h"
 
@@ -632,8 +633,8 @@ static int at_site_fn(vt_samples *S, const vt_delaunay *dt, uint32_t site, const
  * n needs (two up to 2^22 samples); insertion sort for short lists. */
 static int sort_changed(vt_samples *S, size_t sorted)
 {
-    uint32_t *a = S->changed, *b, bits = 0;
-    size_t n = S->nchanged, i, pass;
+    uint32_t *a = S->changed;
+    size_t n = S->nchanged, i;
     int r;
     if (n - sorted <= 16) {
         /* a sorted prefix (the grid's rows) and a few more (hull edges, the site):
@@ -653,36 +654,10 @@ static int sort_changed(vt_samples *S, size_t sorted)
         }
         return VT_OK;
     }
-    if (n < 48) {
-        for (i = 1; i < n; i++) {
-            uint32_t x = a[i];
-            size_t j = i;
-            for (; j > 0 && a[j - 1] > x; j--)
-                a[j] = a[j - 1];
-            a[j] = x;
-        }
-        return VT_OK;
-    }
     if ((r = vt__grow(&S->al, (void **)&S->sortbuf, &S->cap_sortbuf, n, sizeof *S->sortbuf)) !=
         VT_OK)
         return r;
-    b = S->sortbuf;
-    while (bits < 32 && ((uint64_t)S->n >> bits) > 0)
-        bits += 11;
-    for (pass = 0; pass * 11 < bits; pass++) {
-        size_t cnt[2048], sh = 11 * pass, sum = 0;
-        uint32_t *t;
-        memset(cnt, 0, sizeof cnt);
-        for (i = 0; i < n; i++)
-            cnt[(a[i] >> sh) & 2047]++;
-        for (i = 0; i < 2048; i++) {
-            size_t c = cnt[i];
-            cnt[i] = sum, sum += c;
-        }
-        for (i = 0; i < n; i++)
-            b[cnt[(a[i] >> sh) & 2047]++] = a[i];
-        t = a, a = b, b = t;
-    }
+    a = vt__sort_u32(S->changed, S->sortbuf, n, S->n);
     if (a != S->changed) { /* an odd number of passes: the result is in the scratch */
         S->sortbuf = S->changed, S->changed = a;
         i = S->cap_sortbuf, S->cap_sortbuf = S->cap_changed, S->cap_changed = i;
