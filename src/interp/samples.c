@@ -201,11 +201,11 @@ static void few_sample(const vt_delaunay *dt, const struct few *fw, double x, do
                        uint32_t *owner, uint8_t *cls)
 {
     uint32_t best = 0, k;
-    int out = 0, on = 0, at = 0;
+    int out = 0, on = 0, at = dt->pts[0].x == x && dt->pts[0].y == y;
     size_t j;
-    for (k = 0; k < dt->npts; k++) {
-        int c = k ? vt__closer_q(dt->pts[k], dt->pts[best], x, y) : 0;
-        if (k && (c < 0 || (c == 0 && vt__pt_less(dt->pts[k], dt->pts[best]))))
+    for (k = 1; k < dt->npts; k++) {
+        int c = vt__closer_q(dt->pts[k], dt->pts[best], x, y);
+        if (c < 0 || (c == 0 && vt__pt_less(dt->pts[k], dt->pts[best])))
             best = k;
         at |= dt->pts[k].x == x && dt->pts[k].y == y;
     }
@@ -577,7 +577,7 @@ static int grid_star(vt_samples *S, const vt_delaunay *dt, uint32_t site)
                     S->rep[k] = S->epoch;
                     S->changed[S->nchanged++] = k;
                 }
-                if (owners && !(S->valid && !S->valid[k])) {
+                if (owners && is_valid(S, k)) {
                     double x = (double)c * S->sx;
                     if (x >= vx0 && x <= vx1 && (r = check_owner(S, dt, site, k)) != VT_OK)
                         return r;
