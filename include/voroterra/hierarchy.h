@@ -105,15 +105,28 @@ typedef int (*vt_progress_fn)(void *opaque, size_t tiles, double l2_pct);
 /*
  * Refine until a stop condition holds: max_tiles reached, E2 or Einf bound met, every
  * error zero, or no sample left to insert.  May be called once.
- * @return VT_OK, VT_E_NOMEM, VT_E_INVALID (called twice), VT_E_CHECK.
+ * @return VT_OK, VT_E_NOMEM, VT_E_INVALID (called twice, or trimmed), VT_E_CHECK.
  */
 VT_API int vt_hierarchy_run(vt_hierarchy *h, vt_progress_fn progress, void *opaque);
 
 /*
  * One refinement step (for tests and interactive use): inserts one site.
- * @return VT_OK, VT_E_NOT_FOUND (nothing left: every error is zero), VT_E_NOMEM.
+ * @return VT_OK, VT_E_NOT_FOUND (nothing left: every error is zero), VT_E_NOMEM,
+ *         VT_E_INVALID (trimmed).
  */
 VT_API int vt_hierarchy_step(vt_hierarchy *h);
+
+/*
+ * Free what only further refinement needs - the triangulation, the sample set, the
+ * tiles with their queues, the evaluator and its threads: most of the memory of a long
+ * run (about 150 bytes per site), given back before the stream is encoded, whose own
+ * decoder-side state would otherwise come on top of it.  Everything the results are
+ * read from stays: info, levels and report, sites and their heights, samples, errors
+ * and approximations, parameters, vt_stream_encode.  Afterwards run, step and verify
+ * return VT_E_INVALID (errmsg says why), and so does vt_hierarchy_tiles.  Idempotent.
+ * @return VT_OK, VT_E_INVALID (h NULL).
+ */
+VT_API int vt_hierarchy_trim(vt_hierarchy *h);
 
 struct vt_hierarchy_info {
     size_t samples;    /* valid samples */

@@ -440,6 +440,11 @@ int vt_cmd_compress(int argc, char **argv)
                                vt_strerror(r), pts.n - merged);
         goto out;
     }
+    /* the hierarchy holds its own copy: the input's arrays are not needed any more */
+    vt_io_grid_free(&g);
+    vt_io_points_free(&pts);
+    free(xy), free(z), free(keep);
+    xy = NULL, z = NULL, keep = NULL;
     {
         struct progress pr = { prm.max_tiles, prm.max_rms_pct, 0 };
         r = vt_hierarchy_run(h, (!quiet && isatty(2)) ? progress_cb : NULL, &pr);
@@ -451,6 +456,8 @@ int vt_cmd_compress(int argc, char **argv)
                            vt_hierarchy_errmsg(h));
         goto out;
     }
+    /* the refinement state goes before the stream's own (decoder-side) state comes */
+    vt_hierarchy_trim(h);
     /* the stream: always made, so the table's sizes are real; kept with -o */
     {
         struct vt_stream_geometry geo;

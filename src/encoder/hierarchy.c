@@ -125,7 +125,9 @@ struct vt_hierarchy {
     struct vt_level *lv;
     size_t nlv, cap_lv;
     int ran;
-    int broken; /* sticky status of a step that failed half way */
+    int broken;       /* sticky status of a step that failed half way */
+    int trimmed;      /* vt_hierarchy_trim: the refinement state is gone */
+    double trim_linf; /* the global max |error| when it went */
     char errmsg[160];
 };
 
@@ -148,42 +150,52 @@ const char *vt_hierarchy_errmsg(const vt_hierarchy *h)
     return h ? h->errmsg : "";
 }
 
+/* Free (and forget) what only refinement uses: the triangulation, the sample set, the
+ * evaluators and their threads, the tiles with their lists and queues, scratch. */
+static void release_work(vt_hierarchy *h)
+{
+    const struct vt_allocator *al = &h->al;
+    int k;
+    vt__pool_destroy(h->pool), h->pool = NULL;
+    vt__feed_destroy(h->feed), h->feed = NULL;
+    vt__nnr_destroy(h->nnr), h->nnr = NULL;
+    vt_samples_destroy(h->S), h->S = NULL;
+    vt_delaunay_destroy(h->dt), h->dt = NULL;
+    h->own = NULL, h->cls = NULL;
+    vt__free(al, h->fval), h->fval = NULL;
+    vt__free(al, h->cuts), h->cuts = NULL, h->cap_cuts = 0;
+    vt__free(al, h->rks), h->rks = NULL, h->cap_rks = 0;
+    vt__free(al, h->oks), h->oks = NULL, h->cap_oks = 0;
+    vt__free(al, h->qxy), h->qxy = NULL;
+    vt__free(al, h->qval), h->qval = NULL, h->cap_q = 0;
+    vt__free(al, h->is_site), h->is_site = NULL;
+    vt__free(al, h->next), h->next = NULL;
+    vt__free(al, h->prev), h->prev = NULL;
+    vt__free(al, h->tiles), h->tiles = NULL;
+    for (k = 0; k < 2; k++) {
+        vt__free(al, h->hp[k].a), h->hp[k].a = NULL;
+        vt__free(al, h->hp[k].pos), h->hp[k].pos = NULL;
+        vt__free(al, h->hp[k].key), h->hp[k].key = NULL;
+        h->hp[k].n = 0;
+    }
+    vt__free(al, h->aff), h->aff = NULL, h->cap_aff = 0;
+    vt__free(al, h->affstamp), h->affstamp = NULL;
+}
+
 void vt_hierarchy_destroy(vt_hierarchy *h)
 {
     struct vt_allocator al;
-    int k;
     if (!h)
         return;
     al = h->al;
-    vt__pool_destroy(h->pool);
-    vt__feed_destroy(h->feed);
-    vt__free(&h->al, h->fval);
-    vt__free(&h->al, h->cuts);
-    vt__nnr_destroy(h->nnr);
-    vt__free(&al, h->rks);
-    vt__free(&al, h->oks);
-    vt__free(&al, h->qxy);
-    vt__free(&al, h->qval);
-    vt_samples_destroy(h->S);
-    vt_delaunay_destroy(h->dt);
+    release_work(h);
     vt__free(&al, h->want);
     vt__free(&al, h->f);
     vt__free(&al, h->pxy);
     vt__free(&al, h->valid);
     vt__free(&al, h->e);
-    vt__free(&al, h->is_site);
-    vt__free(&al, h->next);
-    vt__free(&al, h->prev);
     vt__free(&al, h->vals);
     vt__free(&al, h->site_sample);
-    vt__free(&al, h->tiles);
-    for (k = 0; k < 2; k++) {
-        vt__free(&al, h->hp[k].a);
-        vt__free(&al, h->hp[k].pos);
-        vt__free(&al, h->hp[k].key);
-    }
-    vt__free(&al, h->aff);
-    vt__free(&al, h->affstamp);
     vt__free(&al, h->lv);
     vt__free(&al, h);
 }
@@ -439,6 +451,8 @@ static double global_linf_const(const vt_hierarchy *h)
     const struct heap *hp = &h->hp[1];
     double best = h->site_linf;
     size_t *stack, n = 0;
+    if (h->trimmed)
+        return h->trim_linf;
     if (hp->n == 0)
         return best;
     if (h->tiles[hp->a[0]].argmax != STALE) /* the usual case */
@@ -1340,12 +1354,20 @@ static int step(vt_hierarchy *h, int *committed)
     return levels_upto(h);
 }
 
+/* The refinement state is gone (vt_hierarchy_trim): say so for what needed it. */
+static int trimmed(vt_hierarchy *h)
+{
+    if (h->trimmed)
+        set_err(h, "the hierarchy was trimmed (vt_hierarchy_trim): only its results remain");
+    return h->trimmed;
+}
+
 /* A step that fails after the triangulation changed leaves the handle half updated:
  * the failure is sticky, every later step and run returns it. */
 int vt_hierarchy_step(vt_hierarchy *h)
 {
     int r, committed = 0;
-    if (!h)
+    if (!h || trimmed(h))
         return VT_E_INVALID;
     if (h->broken)
         return h->broken;
@@ -1362,7 +1384,7 @@ int vt_hierarchy_run(vt_hierarchy *h, vt_progress_fn progress, void *opaque)
 {
     size_t steps = 0;
     int r = VT_OK;
-    if (!h || h->ran)
+    if (!h || h->ran || trimmed(h))
         return VT_E_INVALID;
     h->ran = 1;
     for (;;) {
@@ -1383,6 +1405,18 @@ int vt_hierarchy_run(vt_hierarchy *h, vt_progress_fn progress, void *opaque)
             break;
     }
     return record_level(h);
+}
+
+int vt_hierarchy_trim(vt_hierarchy *h)
+{
+    if (!h)
+        return VT_E_INVALID;
+    if (h->trimmed)
+        return VT_OK;
+    h->trim_linf = global_linf_const(h); /* the queues it is found in go */
+    release_work(h);
+    h->trimmed = 1;
+    return VT_OK;
 }
 
 /* ---- results -------------------------------------------------------------------- */
@@ -1473,6 +1507,8 @@ int vt_hierarchy_tiles(const vt_hierarchy *h, struct vt_tile *out, size_t cap, s
     if (!h || !n)
         return VT_E_INVALID;
     *n = h->nsites;
+    if (h->trimmed) /* the tiles went with it */
+        return VT_E_INVALID;
     if (cap < h->nsites)
         return VT_E_DST_TOO_SMALL;
     for (i = 0; i < h->nsites; i++) {
@@ -1512,7 +1548,7 @@ int vt_hierarchy_verify(vt_hierarchy *h)
     size_t i, k;
     int r;
 
-    if (!h)
+    if (!h || trimmed(h))
         return VT_E_INVALID;
     sums = vt__alloc(&h->al, h->nsites * sizeof *sums);
     counts = vt__alloc(&h->al, h->nsites * sizeof *counts);

@@ -11,6 +11,7 @@
  * (case, n, seed).
  */
 #define _GNU_SOURCE
+#include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -446,6 +447,11 @@ static int bench_sibson(int argc, char **argv)
 /* ---- encode cases -------------------------------------------------------------------
  *   crater-1000   ../shared/data/crater (336 x 459) to 1000 tiles
  *   crater-zero   the same until every error is zero
+ *   crater-stream the CLI's default job on it, streamed: heights on the data's own step,
+ *                 refined until every error is within half of it (lossless), the
+ *                 refinement state freed (vt_hierarchy_trim), the stream encoded - the
+ *                 whole job's time and peak memory, as `voroterra compress` has them
+ *                 without its libraries
  *   westus-100    ../shared/data/westus (1024 x 1024) to 1:100 (10486 tiles)
  *   scale-K       a data-gen fBm grid of 2^K samples (K = 16..22) to 1:100
  * Timed: creation (L0, initial evaluation) plus the run.  The reported "extra" is
@@ -480,7 +486,15 @@ static int encode_child(const char *name, const char *datadir)
             fprintf(stderr, "vt-bench: %s\n", err);
             return 2;
         }
-        if (!strcmp(name, "crater-1000"))
+        if (!strcmp(name, "crater-stream")) {
+            float lo = INFINITY, hi = -INFINITY;
+            size_t i;
+            for (i = 0; i < (size_t)g.w * g.h; i++)
+                if (isfinite(g.z[i]))
+                    lo = g.z[i] < lo ? g.z[i] : lo, hi = g.z[i] > hi ? g.z[i] : hi;
+            prm.quant_step = vt_stream_default_quant(g.z, NULL, (size_t)g.w * g.h);
+            prm.max_err_pct = 50.0 * prm.quant_step / ((double)hi - lo);
+        } else if (!strcmp(name, "crater-1000"))
             prm.max_tiles = 1000;
         else if (!strcmp(name, "westus-100"))
             prm.max_tiles = (size_t)g.w * g.h / 100;
@@ -491,6 +505,14 @@ static int encode_child(const char *name, const char *datadir)
     r = vt_hierarchy_create_grid(g.z, g.w, g.h, &prm, NULL, &h);
     if (r == VT_OK)
         r = vt_hierarchy_run(h, NULL, NULL);
+    if (r == VT_OK && !strcmp(name, "crater-stream")) {
+        struct vt_stream_geometry geo = { 0, 0, 1, 1, -100, "crater", NULL };
+        uint8_t *out = NULL;
+        size_t len = 0;
+        vt_hierarchy_trim(h);
+        r = vt_stream_encode(h, &geo, NULL, &out, &len, NULL);
+        free(out);
+    }
     t1 = vt_bench_now();
     vt_hierarchy_info(h, &info);
     getrusage(RUSAGE_SELF, &ru);
@@ -502,8 +524,9 @@ static int encode_child(const char *name, const char *datadir)
 
 static int bench_encode(int argc, char **argv)
 {
-    const char *cases[] = { "crater-1000", "crater-zero", "westus-100", "scale-16", "scale-17",
-                            "scale-18",    "scale-19",    "scale-20",   "scale-21", "scale-22" };
+    const char *cases[] = { "crater-1000", "crater-zero", "crater-stream", "westus-100",
+                            "scale-16",    "scale-17",    "scale-18",      "scale-19",
+                            "scale-20",    "scale-21",    "scale-22" };
     const char *only = NULL, *data = "../shared/data";
     int reps = 3, a, k, rc = 0;
     char dir[4096];

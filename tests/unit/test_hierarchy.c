@@ -4,11 +4,13 @@
  * vs brute-force nearest sites, fixed-point sums, maxima, heaps), on grids with and
  * without no-data and on scattered samples, for both selection rules; linear data is
  * exact after L0; the reported global errors equal an independent recomputation;
- * identical runs give identical insertion sequences; bad input.
+ * identical runs give identical insertion sequences; a trimmed hierarchy reads out
+ * exactly what an untrimmed twin does; bad input.
  */
 #include "voroterra/delaunay.h"
 #include "voroterra/hierarchy.h"
 #include "voroterra/sibson.h"
+#include "voroterra/stream.h"
 #include "test_util.h"
 
 static double terrain(double x, double y)
@@ -392,6 +394,121 @@ static void to_zero(const char *name, uint32_t w, uint32_t hh, unsigned threads,
     free(z);
 }
 
+/* Two identical runs, one trimmed (vt_hierarchy_trim) after it: every read-out - info,
+ * levels, report, sites and heights, samples, errors, approximations, the stream -
+ * equals the untrimmed twin's; refinement and the tile list are refused with a reason.
+ * Stopped at a tile count, so the global max |error| is taken from mid-run queues
+ * (stale tile maxima included) before they go. */
+static void trim_case(const char *name, vt_hierarchy *a, vt_hierarchy *b)
+{
+    struct vt_hierarchy_info ia, ib;
+    struct vt_stream_geometry geo = { 0, 0, 1, 1, -100, "trim", NULL };
+    struct vt_tile tile;
+    size_t k, na, nb, la, lb, n;
+    uint32_t *sa, *sb;
+    uint8_t *pa = NULL, *pb = NULL;
+    char ra[8192], rb[8192];
+    int r;
+    CHECK(vt_hierarchy_run(a, NULL, NULL) == VT_OK && vt_hierarchy_run(b, NULL, NULL) == VT_OK,
+          "%s: runs", name);
+    CHECK(vt_hierarchy_trim(b) == VT_OK && vt_hierarchy_trim(b) == VT_OK, "%s: trim (twice)", name);
+    CHECK(vt_hierarchy_trim(NULL) == VT_E_INVALID, "%s: trim NULL", name);
+    vt_hierarchy_info(a, &ia), vt_hierarchy_info(b, &ib);
+    CHECK(memcmp(&ia, &ib, sizeof ia) == 0,
+          "%s: info differs (Einf %.17g vs %.17g, E2 %.17g vs %.17g)", name, ia.linf, ib.linf,
+          ia.rms, ib.rms);
+    CHECK(ia.linf > 0, "%s: the case should stop before zero error", name);
+    na = vt_hierarchy_level_count(a);
+    CHECK(na == vt_hierarchy_level_count(b) && na > 1, "%s: level counts", name);
+    for (k = 0; k < na; k++) {
+        struct vt_level x, y;
+        vt_hierarchy_level(a, k, &x), vt_hierarchy_level(b, k, &y);
+        CHECK(memcmp(&x, &y, sizeof x) == 0, "%s: level %zu differs", name, k);
+    }
+    vt_hierarchy_sites(a, NULL, 0, &na), vt_hierarchy_sites(b, NULL, 0, &nb);
+    sa = malloc(na * sizeof *sa), sb = malloc(nb * sizeof *sb);
+    CHECK(na == nb && vt_hierarchy_sites(a, sa, na, &na) == VT_OK &&
+              vt_hierarchy_sites(b, sb, nb, &nb) == VT_OK && !memcmp(sa, sb, na * sizeof *sa),
+          "%s: insertion sequences differ", name);
+    for (k = 0; k < na; k++)
+        CHECK(vt_hierarchy_site_value(a, k) == vt_hierarchy_site_value(b, k), "%s: site %zu height",
+              name, k);
+    n = vt_hierarchy_sample_count(a);
+    CHECK(n == vt_hierarchy_sample_count(b), "%s: sample counts", name);
+    for (k = 0; k < n; k++) {
+        int32_t xa, ya, xb, yb;
+        double za, zb, ea = vt_hierarchy_error(a, k), eb = vt_hierarchy_error(b, k);
+        double aa = vt_hierarchy_approx(a, k), ab = vt_hierarchy_approx(b, k);
+        vt_hierarchy_sample(a, k, &xa, &ya, &za), vt_hierarchy_sample(b, k, &xb, &yb, &zb);
+        CHECK(xa == xb && ya == yb && (za == zb || (isnan(za) && isnan(zb))),
+              "%s: sample %zu differs", name, k);
+        CHECK((ea == eb && aa == ab) || (isnan(ea) && isnan(eb) && isnan(aa) && isnan(ab)),
+              "%s: sample %zu: error %.17g vs %.17g", name, k, ea, eb);
+    }
+    CHECK(vt_hierarchy_report(a, VT_REPORT_JSON, ra, sizeof ra, &la) == VT_OK &&
+              vt_hierarchy_report(b, VT_REPORT_JSON, rb, sizeof rb, &lb) == VT_OK && la == lb &&
+              !memcmp(ra, rb, la),
+          "%s: reports differ", name);
+    r = vt_stream_encode(a, &geo, NULL, &pa, &la, NULL);
+    CHECK(r == VT_OK, "%s: stream of the untrimmed: %s", name, vt_strerror(r));
+    r = vt_stream_encode(b, &geo, NULL, &pb, &lb, NULL);
+    CHECK(r == VT_OK, "%s: stream of the trimmed: %s", name, vt_strerror(r));
+    CHECK(pa && pb && la == lb && !memcmp(pa, pb, la), "%s: streams differ (%zu vs %zu bytes)",
+          name, la, lb);
+    /* what needed the refinement state is refused, with a reason */
+    CHECK(vt_hierarchy_step(b) == VT_E_INVALID && strstr(vt_hierarchy_errmsg(b), "trimmed"),
+          "%s: step after trim: '%s'", name, vt_hierarchy_errmsg(b));
+    CHECK(vt_hierarchy_verify(b) == VT_E_INVALID, "%s: verify after trim", name);
+    CHECK(vt_hierarchy_tiles(b, &tile, 1, &n) == VT_E_INVALID, "%s: tiles after trim", name);
+    CHECK(vt_hierarchy_tiles(a, &tile, 1, &n) == VT_E_DST_TOO_SMALL && n == na,
+          "%s: tiles of the untrimmed", name);
+    /* the untrimmed twin refines on; the trimmed one is destroyed as it is */
+    CHECK(vt_hierarchy_step(a) == VT_OK && vt_hierarchy_verify(a) == VT_OK, "%s: step after", name);
+    free(pa), free(pb), free(sa), free(sb);
+    vt_hierarchy_destroy(a), vt_hierarchy_destroy(b);
+}
+
+static void trim_keeps_results(void)
+{
+    uint32_t w = 90, hh = 64;
+    size_t k, n = 1500, bad = 0, levels[2] = { 100, 400 };
+    float *z = malloc((size_t)w * hh * sizeof *z);
+    int32_t *xy = malloc(2 * n * sizeof *xy);
+    double *zp = malloc(n * sizeof *zp);
+    struct vt_hierarchy_params prm;
+    vt_hierarchy *a = NULL, *b = NULL;
+    uint64_t seed = 31;
+    int sel;
+    for (k = 0; k < (size_t)w * hh; k++) {
+        z[k] = (float)floor(terrain((double)(k % w), (double)(k / w)) + 6 * t_unif(&seed));
+        if (t_unif(&seed) < 0.05)
+            z[k] = NAN;
+    }
+    for (sel = 0; sel < 2; sel++) {
+        vt_hierarchy_params_default(&prm);
+        prm.select = sel ? VT_SELECT_LINF : VT_SELECT_L2;
+        prm.max_tiles = 1200, prm.quant_step = 0.5, prm.threads = 2;
+        prm.levels = levels, prm.nlevels = 2;
+        CHECK(vt_hierarchy_create_grid(z, w, hh, &prm, NULL, &a) == VT_OK &&
+                  vt_hierarchy_create_grid(z, w, hh, &prm, NULL, &b) == VT_OK,
+              "trim grid: create");
+        trim_case(sel ? "trim-grid-linf" : "trim-grid-l2", a, b);
+    }
+    for (k = 0; k < n; k++) {
+        xy[2 * k] = (int32_t)(k % 40) * 16 + t_randint(&seed, 16);
+        xy[2 * k + 1] = (int32_t)(k / 40) * 16 + t_randint(&seed, 16);
+        zp[k] = k % 17 == 3 ? NAN : terrain(xy[2 * k] / 16.0, xy[2 * k + 1] / 16.0);
+    }
+    vt_hierarchy_params_default(&prm);
+    prm.max_tiles = 500, prm.quant_step = 0.01;
+    prm.levels = levels, prm.nlevels = 2;
+    CHECK(vt_hierarchy_create_points(n, xy, zp, &prm, NULL, &a, &bad) == VT_OK &&
+              vt_hierarchy_create_points(n, xy, zp, &prm, NULL, &b, &bad) == VT_OK,
+          "trim points: create");
+    trim_case("trim-points", a, b);
+    free(z), free(xy), free(zp);
+}
+
 int main(void)
 {
     bad_input();
@@ -422,5 +539,6 @@ int main(void)
     sibson_surface(VT_SELECT_L2SUM, 23);
     quant_edges();
     determinism_and_report();
+    trim_keeps_results();
     return t_report("test_hierarchy");
 }
