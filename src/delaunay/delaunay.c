@@ -123,9 +123,6 @@ static void set_tri(vt_delaunay *dt, int32_t t, uint32_t a, uint32_t b, uint32_t
 {
     struct vt__tri *r = &dt->tri[t];
     r->v[0] = a, r->v[1] = b, r->v[2] = c;
-    r->v[3] = ++dt->version; /* never 0: 0 marks an empty cache entry */
-    if (r->v[3] == 0)
-        r->v[3] = ++dt->version;
 }
 
 static void link(vt_delaunay *dt, int32_t e, int32_t f)

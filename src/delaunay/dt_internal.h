@@ -36,11 +36,12 @@
 
 #define VT__INF UINT32_MAX
 
+/* 24 bytes: half-edge ids are still 4t+i (shifts, not divisions by 3) without the
+ * 4th slot being stored.  Caches of per-triangle data (the circumcircles of src/interp)
+ * validate an entry by the slot's three vertices: the data is a function of those. */
 struct vt__tri {
-    uint32_t v[4]; /* CCW vertex ids (VT__INF for the infinite vertex); v[3] is the slot's
-                      version: it changes whenever the slot is rewritten, so caches of
-                      per-triangle data (the circumcircles of src/interp) can validate */
-    int32_t n[4];  /* twin half-edge of half-edge 4t+i; n[3] unused */
+    uint32_t v[3]; /* CCW vertex ids (VT__INF for the infinite vertex) */
+    int32_t n[3];  /* twin half-edge of half-edge 4t+i */
 };
 
 /* One frame of the depth-first cavity search: triangle t, entered through local
@@ -90,7 +91,6 @@ struct vt_delaunay {
      * 1 on a hull edge (the hull keeps its shape), 2 outside (the hull grew).  The
      * sample sets of src/interp use it to decide what to rescan. */
     int last_kind;
-    uint32_t version; /* counter behind the slots' versions */
 
     char errmsg[160];
 };

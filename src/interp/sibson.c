@@ -35,13 +35,13 @@ struct bedge {
     double cx, cy; /* circumcentre of (q, org, dst), relative to q */
 };
 
-/* A cached circumcircle of the triangle in slot `slot` at version `ver` (see
- * dt_internal.h): its smallest vertex a, the centre relative to a (o), the squared
+/* A cached circumcircle of the triangle in slot `slot` with vertices v (see
+ * dt_internal.h; sites never move, so the three ids pin the circle): its smallest vertex a, the centre relative to a (o), the squared
  * radius, and the filter's error scale.  Keeping the centre relative to a vertex
  * keeps q-relative centres, (a - q) + o, as precise as the cell is small - an
  * absolute centre would carry the rounding of the absolute coordinate. */
 struct circ {
-    uint32_t slot, ver;
+    uint32_t slot, v[3]; /* the slot and its vertices when cached (all 0: empty) */
     double ax, ay, ox, oy, r2, err;
 };
 #define CIRC_BITS 12
@@ -143,7 +143,7 @@ static void circumcentre(double ax, double ay, double bx, double by, double cx, 
 }
 
 /*
- * The circumcircle of triangle t, cached per slot version.  Canonical: computed from
+ * The circumcircle of triangle t, cached per slot and vertices.  Canonical: computed from
  * the vertices rotated to start at the smallest site a, as a + (nx, ny) / d with the
  * exact 128-bit numerators rounded once, so its bits depend on the triangle only -
  * never on which query asked first (the evaluation stays a function of site set and
@@ -155,10 +155,10 @@ static const struct circ *circle_of(vt_sibson *s, int32_t t)
     const uint32_t *v = dt->tri[t].v;
     struct circ *c = &s->cache[(uint32_t)t & ((1u << CIRC_BITS) - 1)];
     struct vt__disk d;
-    if (c->slot == (uint32_t)t && c->ver == v[3])
+    if (c->slot == (uint32_t)t && c->v[0] == v[0] && c->v[1] == v[1] && c->v[2] == v[2])
         return c;
     vt__disk_init(&d, dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]]);
-    c->slot = (uint32_t)t, c->ver = v[3];
+    c->slot = (uint32_t)t, c->v[0] = v[0], c->v[1] = v[1], c->v[2] = v[2];
     c->ax = d.a.x, c->ay = d.a.y;
     c->ox = d.ox, c->oy = d.oy;
     c->r2 = d.r2;
