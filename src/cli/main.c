@@ -6,6 +6,9 @@
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "cli/cli.h"
 #include "voroterra.h"
@@ -84,6 +87,14 @@ static void usage(FILE *f)
 int main(int argc, char **argv)
 {
     const char *cmd;
+#if defined(__GLIBC__)
+    /* A fixed mmap threshold.  By default glibc raises it to the size of each large
+     * block that is freed (the input raster once the hierarchy has copied it, a
+     * sidecar, a scratch array); the arrays that grow past their size afterwards are
+     * then copied within the heap instead of remapped, and every old copy stays a
+     * resident hole.  Lossless westus (943,865 sites): peak 257 -> 211 MB, time +2 %. */
+    mallopt(M_MMAP_THRESHOLD, 128 * 1024);
+#endif
     if (argc < 2) {
         usage(stderr);
         return VT_EXIT_USAGE;

@@ -34,16 +34,23 @@ char *vt__io_slurp(const char *path, size_t *len, char *err, size_t cap, int *st
 {
     FILE *f = strcmp(path, "-") ? fopen(path, "rb") : stdin;
     char *buf = NULL;
-    size_t n = 0, c = 0;
+    size_t n = 0, c = 0, first = (size_t)64 << 10;
+    long size;
     if (!f) {
         *status = fail(err, cap, VT_E_IO, "%s: cannot open: %s", path, strerror(errno));
         return NULL;
     }
+    /* a file's own size when it has one: one block of the right size (a fixed large
+     * first block, freed after a small sidecar, would raise glibc's mmap threshold for
+     * the rest of the process - see vt__discard in common/alloc.h) */
+    if (f != stdin && fseek(f, 0, SEEK_END) == 0 && (size = ftell(f)) >= 0 &&
+        fseek(f, 0, SEEK_SET) == 0 && (unsigned long)size < (size_t)-1 / 2)
+        first = (size_t)size + 65536 + 2;
     for (;;) {
         size_t got;
         if (n + 65536 + 1 > c) {
             char *nb;
-            c = c ? 2 * c : 1 << 20;
+            c = c ? 2 * c : first;
             nb = realloc(buf, c);
             if (!nb) {
                 free(buf);
@@ -191,11 +198,10 @@ int vt_io_read_f32(const char *path, uint32_t w, uint32_t h, struct vt_grid *g, 
         return fail(err, errcap, VT_E_CORRUPT, "%s: %zu bytes, but %ux%u float32 samples need %zu",
                     path, len, w, h, 4 * n);
     }
-    g->z = malloc(n * sizeof *g->z + 1);
-    if (!g->z) {
-        free(data);
-        return fail(err, errcap, VT_E_NOMEM, "%s: out of memory", path);
-    }
+    /* decoded in place: sample i is read from bytes 4i..4i+3 before it is written
+     * there (no second buffer - and no large free, after which glibc would serve the
+     * later growing arrays from its heap rather than from mmap, holes and all) */
+    g->z = (float *)(void *)data;
     for (i = 0; i < n; i++) {
         const unsigned char *b = (const unsigned char *)data + 4 * i;
         uint32_t u =
@@ -208,7 +214,6 @@ int vt_io_read_f32(const char *path, uint32_t w, uint32_t h, struct vt_grid *g, 
         }
         g->z[i] = v;
     }
-    free(data);
     g->w = w, g->h = h;
     return VT_OK;
 }

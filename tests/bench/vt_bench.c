@@ -21,6 +21,9 @@
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "voroterra.h"
 #include "voroterra/io.h"
@@ -451,7 +454,7 @@ static int bench_sibson(int argc, char **argv)
  *                 refined until every error is within half of it (lossless), the
  *                 refinement state freed (vt_hierarchy_trim), the stream encoded - the
  *                 whole job's time and peak memory, as `voroterra compress` has them
- *                 without its libraries
+ *                 without its libraries (and with its fixed mmap threshold)
  *   westus-100    ../shared/data/westus (1024 x 1024) to 1:100 (10486 tiles)
  *   scale-K       a data-gen fBm grid of 2^K samples (K = 16..22) to 1:100
  * Timed: creation (L0, initial evaluation) plus the run.  The reported "extra" is
@@ -489,6 +492,9 @@ static int encode_child(const char *name, const char *datadir)
         if (!strcmp(name, "crater-stream")) {
             float lo = INFINITY, hi = -INFINITY;
             size_t i;
+#if defined(__GLIBC__)
+            mallopt(M_MMAP_THRESHOLD, 128 * 1024); /* as the CLI (src/cli/main.c) */
+#endif
             for (i = 0; i < (size_t)g.w * g.h; i++)
                 if (isfinite(g.z[i]))
                     lo = g.z[i] < lo ? g.z[i] : lo, hi = g.z[i] > hi ? g.z[i] : hi;
