@@ -9,6 +9,9 @@
 #if defined(__linux__)
 #include <sys/mman.h>
 #endif
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 static void *default_alloc(void *opaque, size_t size)
 {
@@ -16,9 +19,23 @@ static void *default_alloc(void *opaque, size_t size)
     return malloc(size);
 }
 
+/* glibc raises its mmap threshold to the size of every large mmapped block that is
+ * freed (mallopt(3), M_MMAP_THRESHOLD); arrays that grow past their size afterwards
+ * are copied within its heap instead of remapped, and every old copy stays a resident
+ * hole: Crater Lake refined to zero error peaked at 35-36.5 MB instead of 30.8 after
+ * the hierarchy freed a 0.6 MB temporary of its creation and, later, the feed's 1.2 MB.
+ * So a large block is first shrunk to nothing (glibc remaps it to one page): the chunk
+ * then freed is small and leaves the threshold alone. */
 static void default_free(void *opaque, void *ptr)
 {
     (void)opaque;
+#if defined(__GLIBC__)
+    if (ptr && malloc_usable_size(ptr) >= ((size_t)128 << 10)) {
+        void *small = realloc(ptr, 1);
+        if (small)
+            ptr = small;
+    }
+#endif
     free(ptr);
 }
 
