@@ -36,8 +36,9 @@ struct bedge {
 };
 
 /* A cached circumcircle of the triangle in slot `slot` with vertices v (see
- * dt_internal.h; sites never move, so the three ids pin the circle): its smallest vertex a, the centre relative to a (o), the squared
- * radius, and the filter's error scale.  Keeping the centre relative to a vertex
+ * dt_internal.h; sites never move, so the three ids pin the circle): its smallest
+ * vertex a, the centre relative to a (o), the squared radius, and the filter's error
+ * scale.  Keeping the centre relative to a vertex
  * keeps q-relative centres, (a - q) + o, as precise as the cell is small - an
  * absolute centre would carry the rounding of the absolute coordinate. */
 struct circ {

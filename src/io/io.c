@@ -42,7 +42,7 @@ char *vt__io_slurp(const char *path, size_t *len, char *err, size_t cap, int *st
     }
     /* a file's own size when it has one: one block of the right size (a fixed large
      * first block, freed after a small sidecar, would raise glibc's mmap threshold for
-     * the rest of the process - see vt__discard in common/alloc.h) */
+     * the rest of the process - see default_free in common/alloc.c) */
     if (f != stdin && fseek(f, 0, SEEK_END) == 0 && (size = ftell(f)) >= 0 &&
         fseek(f, 0, SEEK_SET) == 0 && (unsigned long)size < (size_t)-1 / 2)
         first = (size_t)size + 65536 + 2;

@@ -30,6 +30,16 @@
 
 static const size_t TABLE1[] = { 100, 200, 300, 400, 500, 1000 };
 
+double vt_bench_half_step_pct(const struct vt_grid *g, double q)
+{
+    size_t i;
+    float lo = INFINITY, hi = -INFINITY;
+    for (i = 0; i < (size_t)g->w * g->h; i++)
+        if (isfinite(g->z[i]))
+            lo = g->z[i] < lo ? g->z[i] : lo, hi = g->z[i] > hi ? g->z[i] : hi;
+    return 50.0 * q / ((double)hi - lo);
+}
+
 /* Compress crater with the given stop; the stream and per-level stats are returned. */
 static int compress(const struct vt_grid *g, size_t tiles, double rms_pct, int table1,
                     uint8_t **out, size_t *len, vt_hierarchy **ph,
@@ -39,7 +49,6 @@ static int compress(const struct vt_grid *g, size_t tiles, double rms_pct, int t
     struct vt_stream_geometry geo = { 0, 0, 1, 1, -100, "crater", NULL };
     vt_hierarchy *h = NULL;
     struct vt_stream_level_stats *st;
-    double amp = 0;
     int r;
     vt_hierarchy_params_default(&p);
     p.quant_step = vt_stream_default_quant(g->z, NULL, (size_t)g->w * g->h);
@@ -47,15 +56,8 @@ static int compress(const struct vt_grid *g, size_t tiles, double rms_pct, int t
     p.max_rms_pct = rms_pct;
     if (table1)
         p.levels = TABLE1, p.nlevels = sizeof TABLE1 / sizeof *TABLE1;
-    if (!tiles && !(rms_pct > 0)) { /* the CLI's default stop: every error <= q/2 */
-        size_t i;
-        float lo = INFINITY, hi = -INFINITY;
-        for (i = 0; i < (size_t)g->w * g->h; i++)
-            if (isfinite(g->z[i]))
-                lo = g->z[i] < lo ? g->z[i] : lo, hi = g->z[i] > hi ? g->z[i] : hi;
-        amp = (double)hi - lo;
-        p.max_err_pct = 50.0 * p.quant_step / amp;
-    }
+    if (!tiles && !(rms_pct > 0)) /* the CLI's default stop: every error <= q/2 */
+        p.max_err_pct = vt_bench_half_step_pct(g, p.quant_step);
     if ((r = vt_hierarchy_create_grid(g->z, g->w, g->h, &p, NULL, &h)) != VT_OK)
         return r;
     if ((r = vt_hierarchy_run(h, NULL, NULL)) != VT_OK) {

@@ -11,7 +11,6 @@
  * (case, n, seed).
  */
 #define _GNU_SOURCE
-#include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -490,16 +489,11 @@ static int encode_child(const char *name, const char *datadir)
             return 2;
         }
         if (!strcmp(name, "crater-stream")) {
-            float lo = INFINITY, hi = -INFINITY;
-            size_t i;
 #if defined(__GLIBC__)
             mallopt(M_MMAP_THRESHOLD, 128 * 1024); /* as the CLI (src/cli/main.c) */
 #endif
-            for (i = 0; i < (size_t)g.w * g.h; i++)
-                if (isfinite(g.z[i]))
-                    lo = g.z[i] < lo ? g.z[i] : lo, hi = g.z[i] > hi ? g.z[i] : hi;
             prm.quant_step = vt_stream_default_quant(g.z, NULL, (size_t)g.w * g.h);
-            prm.max_err_pct = 50.0 * prm.quant_step / ((double)hi - lo);
+            prm.max_err_pct = vt_bench_half_step_pct(&g, prm.quant_step);
         } else if (!strcmp(name, "crater-1000"))
             prm.max_tiles = 1000;
         else if (!strcmp(name, "westus-100"))
