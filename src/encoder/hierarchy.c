@@ -60,10 +60,17 @@ struct tile {
     float bound;     /* STALE: no non-site sample's |error| exceeds it */
 };
 
+/* A heap entry carries its key: a sift compares neighbours in a[] without a
+ * dependent load per comparison (with the keys in a per-site array, those loads were
+ * most of the heaps' time late in a run). */
+struct hent {
+    double key; /* the key the member is placed by */
+    uint32_t s; /* site id */
+};
+
 struct heap {
-    uint32_t *a;   /* [n] site ids, a[0] is the top */
-    uint32_t *pos; /* [sites] position in a, NONE if absent */
-    double *key;   /* [sites] the key each member is placed by */
+    struct hent *a; /* [n] a[0] is the top */
+    uint32_t *pos;  /* [sites] position in a, NONE if absent */
     size_t n;
 };
 
@@ -175,7 +182,6 @@ static void release_work(vt_hierarchy *h)
     for (k = 0; k < 2; k++) {
         vt__free(al, h->hp[k].a), h->hp[k].a = NULL;
         vt__free(al, h->hp[k].pos), h->hp[k].pos = NULL;
-        vt__free(al, h->hp[k].key), h->hp[k].key = NULL;
         h->hp[k].n = 0;
     }
     vt__free(al, h->aff), h->aff = NULL, h->cap_aff = 0;
@@ -240,53 +246,57 @@ static double tile_key(const vt_hierarchy *h, int which, uint32_t s)
 }
 
 /* a ranks above b: larger key, ties to the smaller site id. */
-static int above(const vt_hierarchy *h, int which, uint32_t a, uint32_t b)
+static int above(const struct hent *a, const struct hent *b)
 {
-    double ka = h->hp[which].key[a], kb = h->hp[which].key[b];
-    return ka > kb || (ka == kb && a < b);
+    return a->key > b->key || (a->key == b->key && a->s < b->s);
 }
 
-static void heap_swap(struct heap *hp, size_t i, size_t j)
+/* Place entry x at position i or wherever it belongs from there (a hole at i). */
+static void heap_place(struct heap *hp, size_t i, struct hent x)
 {
-    uint32_t t = hp->a[i];
-    hp->a[i] = hp->a[j], hp->a[j] = t;
-    hp->pos[hp->a[i]] = (uint32_t)i, hp->pos[hp->a[j]] = (uint32_t)j;
-}
-
-/* Restore the heap around s (inserting it if absent), placed by its cached key. */
-static void heap_sift(vt_hierarchy *h, int which, uint32_t s)
-{
-    struct heap *hp = &h->hp[which];
-    size_t i;
-    if (hp->pos[s] == NONE) {
-        hp->a[hp->n] = s;
-        hp->pos[s] = (uint32_t)hp->n;
-        hp->n++;
-    }
-    i = hp->pos[s];
-    while (i > 0 && above(h, which, hp->a[i], hp->a[(i - 1) / 2])) {
-        heap_swap(hp, i, (i - 1) / 2);
+    while (i > 0 && above(&x, &hp->a[(i - 1) / 2])) {
+        hp->a[i] = hp->a[(i - 1) / 2];
+        hp->pos[hp->a[i].s] = (uint32_t)i;
         i = (i - 1) / 2;
     }
     for (;;) {
-        size_t l = 2 * i + 1, r = l + 1, m = i;
-        if (l < hp->n && above(h, which, hp->a[l], hp->a[m]))
-            m = l;
-        if (r < hp->n && above(h, which, hp->a[r], hp->a[m]))
-            m = r;
-        if (m == i)
+        size_t l = 2 * i + 1, m;
+        if (l >= hp->n)
             break;
-        heap_swap(hp, i, m);
+        m = l + 1 < hp->n && above(&hp->a[l + 1], &hp->a[l]) ? l + 1 : l;
+        if (!above(&hp->a[m], &x))
+            break;
+        hp->a[i] = hp->a[m];
+        hp->pos[hp->a[i].s] = (uint32_t)i;
         i = m;
     }
+    hp->a[i] = x;
+    hp->pos[x.s] = (uint32_t)i;
+}
+
+/* Take s out of the heap (if there). */
+static void heap_remove(struct heap *hp, uint32_t s)
+{
+    uint32_t i = hp->pos[s];
+    hp->pos[s] = NONE;
+    if (i != NONE && i != --hp->n)
+        heap_place(hp, i, hp->a[hp->n]);
 }
 
 /* Re-key s and restore the heap.  Every other member keeps the key it was placed
- * by, so tiles whose data changed in one step can be fixed one after the other. */
+ * by, so tiles whose data changed in one step can be fixed one after the other.
+ * Only tiles with a positive key are members: the rest (most tiles, late in a run:
+ * a site alone, or samples fitted exactly) could never be selected while a positive
+ * key remains, and an empty heap says what a zero key on top said. */
 static void heap_fix(vt_hierarchy *h, int which, uint32_t s)
 {
-    h->hp[which].key[s] = tile_key(h, which, s);
-    heap_sift(h, which, s);
+    struct heap *hp = &h->hp[which];
+    struct hent x;
+    x.key = tile_key(h, which, s), x.s = s;
+    if (!(x.key > 0))
+        heap_remove(hp, s);
+    else
+        heap_place(hp, hp->pos[s] == NONE ? hp->n++ : hp->pos[s], x);
 }
 
 static void list_link(vt_hierarchy *h, uint32_t s, uint32_t k)
@@ -359,51 +369,34 @@ static void resolve(vt_hierarchy *h, uint32_t s)
 /* The tile of the largest non-site |error| (exact), NONE without tiles. */
 static uint32_t linf_top(vt_hierarchy *h)
 {
-    while (h->hp[1].n && h->tiles[h->hp[1].a[0]].argmax == STALE)
-        resolve(h, h->hp[1].a[0]);
-    return h->hp[1].n ? h->hp[1].a[0] : NONE;
+    while (h->hp[1].n && h->tiles[h->hp[1].a[0].s].argmax == STALE)
+        resolve(h, h->hp[1].a[0].s);
+    return h->hp[1].n ? h->hp[1].a[0].s : NONE;
 }
 
 static int grow_sites(vt_hierarchy *h, size_t need)
 {
-    size_t c1 = h->cap_sites, c2 = c1, c3 = c1, c4 = c1, c5 = c1, c6 = c1, c7 = c1, c8 = c1;
-    size_t c9 = c1, c10 = c1;
-    int r;
+    void **arr[] = { (void **)&h->vals,      (void **)&h->site_sample, (void **)&h->tiles,
+                     (void **)&h->hp[0].a,   (void **)&h->hp[0].pos,   (void **)&h->hp[1].a,
+                     (void **)&h->hp[1].pos, (void **)&h->affstamp };
+    const size_t size[] = { sizeof *h->vals,      sizeof *h->site_sample, sizeof *h->tiles,
+                            sizeof *h->hp[0].a,   sizeof *h->hp[0].pos,   sizeof *h->hp[1].a,
+                            sizeof *h->hp[1].pos, sizeof *h->affstamp };
+    size_t j, cap = SIZE_MAX;
+    int r = VT_OK;
     if (need <= h->cap_sites)
         return VT_OK;
     need = need < h->cap_sites + h->cap_sites / 2 ? h->cap_sites + h->cap_sites / 2 : need;
-    if ((r = vt__grow(&h->al, (void **)&h->vals, &c1, need, sizeof *h->vals)) ||
-        (r = vt__grow(&h->al, (void **)&h->site_sample, &c2, need, sizeof *h->site_sample)) ||
-        (r = vt__grow(&h->al, (void **)&h->tiles, &c3, need, sizeof *h->tiles)) ||
-        (r = vt__grow(&h->al, (void **)&h->hp[0].a, &c4, need, sizeof(uint32_t))) ||
-        (r = vt__grow(&h->al, (void **)&h->hp[0].pos, &c5, need, sizeof(uint32_t))) ||
-        (r = vt__grow(&h->al, (void **)&h->hp[1].a, &c6, need, sizeof(uint32_t))) ||
-        (r = vt__grow(&h->al, (void **)&h->hp[1].pos, &c7, need, sizeof(uint32_t))) ||
-        (r = vt__grow(&h->al, (void **)&h->affstamp, &c8, need, sizeof(uint32_t))) ||
-        (r = vt__grow(&h->al, (void **)&h->hp[0].key, &c9, need, sizeof(double))) ||
-        (r = vt__grow(&h->al, (void **)&h->hp[1].key, &c10, need, sizeof(double))))
-        return r;
+    for (j = 0; j < sizeof arr / sizeof *arr; j++) {
+        size_t c = h->cap_sites;
+        if (r == VT_OK)
+            r = vt__grow(&h->al, arr[j], &c, need, size[j]);
+        if (c < cap)
+            cap = c;
+    }
     /* keep one common capacity: the smallest that every array reached */
-    h->cap_sites = c1;
-    if (c2 < h->cap_sites)
-        h->cap_sites = c2;
-    if (c3 < h->cap_sites)
-        h->cap_sites = c3;
-    if (c4 < h->cap_sites)
-        h->cap_sites = c4;
-    if (c5 < h->cap_sites)
-        h->cap_sites = c5;
-    if (c6 < h->cap_sites)
-        h->cap_sites = c6;
-    if (c7 < h->cap_sites)
-        h->cap_sites = c7;
-    if (c9 < h->cap_sites)
-        h->cap_sites = c9;
-    if (c10 < h->cap_sites)
-        h->cap_sites = c10;
-    if (c8 < h->cap_sites)
-        h->cap_sites = c8;
-    return VT_OK;
+    h->cap_sites = cap;
+    return r;
 }
 
 /* Register a new site (already in dt with id s == h->nsites) for sample k. */
@@ -455,8 +448,8 @@ static double global_linf_const(const vt_hierarchy *h)
         return h->trim_linf;
     if (hp->n == 0)
         return best;
-    if (h->tiles[hp->a[0]].argmax != STALE) /* the usual case */
-        return hp->key[hp->a[0]] > best ? hp->key[hp->a[0]] : best;
+    if (h->tiles[hp->a[0].s].argmax != STALE) /* the usual case */
+        return hp->a[0].key > best ? hp->a[0].key : best;
     stack = vt__alloc((struct vt_allocator *)&h->al, hp->n * sizeof *stack);
     if (!stack) { /* no memory for the search: every non-site error, directly */
         size_t k;
@@ -468,8 +461,8 @@ static double global_linf_const(const vt_hierarchy *h)
     stack[n++] = 0;
     while (n) {
         size_t i = stack[--n];
-        uint32_t s = hp->a[i], k;
-        if (hp->key[s] <= best)
+        uint32_t s = hp->a[i].s, k;
+        if (hp->a[i].key <= best)
             continue;
         k = h->tiles[s].argmax == STALE ? scan_max(h, s) : h->tiles[s].argmax;
         if (k != NONE && fabs(h->e[k]) > best)
@@ -1296,14 +1289,12 @@ static int step(vt_hierarchy *h, int *committed)
     int r, which;
 
     which = h->prm.select == VT_SELECT_LINF ? 1 : 0;
-    if (h->hp[which].n == 0)
-        return VT_E_NOT_FOUND;
-    m = which == 1 ? linf_top(h) : h->hp[0].a[0];
     /* Squared errors below the fixed-point resolution (2^-61 amplitude^2) make a
-     * tile's l2 key 0 while its errors are not: fall back to the largest error, so
-     * that "every error is zero" is exact. */
-    if (which == 0 && tile_key(h, 0, m) == 0.0)
-        m = linf_top(h);
+     * tile's l2 key 0 while its errors are not: with no positive l2 key left, fall
+     * back to the largest error, so that "every error is zero" is exact. */
+    m = which == 0 && h->hp[0].n ? h->hp[0].a[0].s : linf_top(h);
+    if (m == NONE)
+        return VT_E_NOT_FOUND;
     resolve(h, m);
     if (tile_key(h, 1, m) == 0.0 || h->tiles[m].argmax == NONE)
         return VT_E_NOT_FOUND; /* every error is zero */
@@ -1613,9 +1604,16 @@ int vt_hierarchy_verify(vt_hierarchy *h)
             set_err(h, "tile %zu: %s maximum", i, am == STALE ? "unbounded" : "wrong");
             goto out;
         }
-        if (h->hp[1].pos[i] == NONE || h->hp[1].key[i] != tile_key(h, 1, (uint32_t)i)) {
-            set_err(h, "tile %zu: max-heap key out of date", i);
-            goto out;
+        for (k = 0; k < 2; k++) {
+            double key = tile_key(h, (int)k, (uint32_t)i);
+            const struct heap *hp = &h->hp[k];
+            if (key > 0 ? hp->pos[i] == NONE || hp->pos[i] >= hp->n || hp->a[hp->pos[i]].s != i ||
+                              hp->a[hp->pos[i]].key != key
+                        : hp->pos[i] != NONE) {
+                set_err(h, "tile %zu: %s key out of date or membership wrong", i,
+                        k ? "max-heap" : "l2 heap");
+                goto out;
+            }
         }
     }
     {
@@ -1639,8 +1637,8 @@ int vt_hierarchy_verify(vt_hierarchy *h)
     }
     for (k = 0; k < 2; k++)
         for (i = 0; i < h->hp[k].n; i++)
-            if (h->hp[k].key[h->hp[k].a[i]] != tile_key(h, (int)k, h->hp[k].a[i]) ||
-                (i > 0 && above(h, (int)k, h->hp[k].a[i], h->hp[k].a[(i - 1) / 2]))) {
+            if (h->hp[k].a[i].key != tile_key(h, (int)k, h->hp[k].a[i].s) ||
+                (i > 0 && above(&h->hp[k].a[i], &h->hp[k].a[(i - 1) / 2]))) {
                 set_err(h, "heap %zu out of order or with a stale key", k);
                 goto out;
             }

@@ -151,6 +151,7 @@ static int spin_for(atomic_ulong *gen, unsigned long seen)
             return 1;
         if ((++i & 255) == 0 && elapsed_ns(&t0) > SPIN_NS)
             return 0;
+        vt__cpu_relax();
     }
 }
 
@@ -160,9 +161,11 @@ static void spin_until_zero(atomic_uint *n)
     struct timespec t0;
     unsigned i = 0;
     clock_gettime(CLOCK_MONOTONIC, &t0);
-    while (atomic_load_explicit(n, memory_order_acquire) != 0)
+    while (atomic_load_explicit(n, memory_order_acquire) != 0) {
         if ((++i & 255) == 0 && elapsed_ns(&t0) > SPIN_NS)
             return;
+        vt__cpu_relax();
+    }
 }
 
 static void *helper_main(void *arg)
