@@ -128,6 +128,7 @@ struct vt_hierarchy {
 
     uint32_t *aff, *affstamp, epoch;
     size_t naff, cap_aff;
+    size_t hw; /* the largest step of this period (1 + moves + changes): release_scratch */
 
     struct vt_level *lv;
     size_t nlv, cap_lv;
@@ -292,6 +293,10 @@ static void heap_fix(vt_hierarchy *h, int which, uint32_t s)
 {
     struct heap *hp = &h->hp[which];
     struct hent x;
+    /* a stale tile down to its site has no maximum left to bound (under the l2 rule
+     * such tiles were three fifths of the max-heap at the end of a zero-error run) */
+    if (h->tiles[s].argmax == STALE && h->tiles[s].count <= 1)
+        h->tiles[s].argmax = NONE;
     x.key = tile_key(h, which, s), x.s = s;
     if (!(x.key > 0))
         heap_remove(hp, s);
@@ -417,6 +422,29 @@ static int add_site(vt_hierarchy *h, uint32_t s, uint32_t k)
     h->affstamp[s] = 0;
     h->nsites = (size_t)s + 1;
     return VT_OK;
+}
+
+/* Scratch sized by the largest step so far - the first ones change most samples,
+ * later ones a few - keeps pages it will not need again (tens of bytes per sample at
+ * the end of a zero-error run).  Every RELEASE_PERIOD sites: whatever lies past twice
+ * the period's largest step is given back (vt__release: capacities and contents that
+ * matter stay; a later large step just faults pages in again), and so is whatever
+ * lies past the heaps' members. */
+#define RELEASE_PERIOD 4096
+
+static void release_scratch(vt_hierarchy *h)
+{
+    size_t keep = 2 * h->hw, k;
+    vt__release(&h->al, h->aff, keep * sizeof *h->aff, h->cap_aff * sizeof *h->aff);
+    vt__release(&h->al, h->rks, keep * sizeof *h->rks, h->cap_rks * sizeof *h->rks);
+    vt__release(&h->al, h->oks, keep * sizeof *h->oks, h->cap_oks * sizeof *h->oks);
+    vt__release(&h->al, h->qval, keep * sizeof *h->qval, h->cap_q * sizeof *h->qval);
+    vt__release(&h->al, h->qxy, 2 * keep * sizeof *h->qxy, 2 * h->cap_q * sizeof *h->qxy);
+    for (k = 0; k < 2; k++)
+        vt__release(&h->al, h->hp[k].a, h->hp[k].n * sizeof *h->hp[k].a,
+                    h->cap_sites * sizeof *h->hp[k].a);
+    vt__samples_release_scratch(h->S, keep);
+    h->hw = 0;
 }
 
 /* Tile s changed in this step (h->aff has room: reserved per step). */
@@ -1160,22 +1188,24 @@ static void feed_task(void *ctx, unsigned worker)
     vt_hierarchy *h = ctx;
     size_t b;
     int c;
+    struct vt__wait w = VT__WAIT_INIT(0);
     if (worker == 1) {
         int r = vt__nnr_begin(h->nnr, h->dt, h->vals, h->feed_site, h->w, h->sx, h->sy, NULL, 0);
         VT__HAPPENS_BEFORE(&h->begun); /* the collected triangles, for every worker */
         atomic_store_explicit(&h->begun, r, memory_order_release);
     } else {
         while (atomic_load_explicit(&h->begun, memory_order_acquire) == BEGUN_NOT_YET)
-            vt__cpu_relax();
+            vt__wait_turn(h->pool, &w);
     }
     if (atomic_load_explicit(&h->begun, memory_order_acquire) != VT_OK)
         return;
     VT__HAPPENS_AFTER(&h->begun);
+    w.turns = 0;
     while ((c = vt__feed_claim(h->feed, &b)) >= 0) {
         if (c == 0)
-            vt__cpu_relax(); /* the caller is still on the rows */
+            vt__wait_turn(h->pool, &w); /* the caller is still on the rows */
         else
-            feed_eval(h, worker, b);
+            feed_eval(h, worker, b), w.turns = 0;
     }
 }
 
@@ -1185,6 +1215,7 @@ static int step_update(vt_hierarchy *h, uint32_t s, const uint32_t **ch, size_t 
                        const uint32_t **mv, const uint32_t **pv, size_t *nmv)
 {
     int r, begun;
+    struct vt__wait w = VT__WAIT_INIT(1);
     h->feeding = 0;
     if (!h->nnr || vt__pool_threads(h->pool) < 2 || h->nvalid < FEED_TILES * h->nsites) {
         if (h->feed) { /* tiles only get smaller: 12 bytes per sample back for the sites */
@@ -1193,6 +1224,8 @@ static int step_update(vt_hierarchy *h, uint32_t s, const uint32_t **ch, size_t 
         }
         return vt_samples_update(h->S, h->dt, s, ch, nch, mv, pv, nmv);
     }
+    if (vt__pool_usable(h->pool) < 2) /* the machine is busy: this step on one thread */
+        return vt_samples_update(h->S, h->dt, s, ch, nch, mv, pv, nmv);
     if (!h->feed) {
         if ((r = vt__feed_create(&h->al, h->n, h->w, NNR_BLOCK, &h->feed)) != VT_OK)
             return r;
@@ -1211,7 +1244,7 @@ static int step_update(vt_hierarchy *h, uint32_t s, const uint32_t **ch, size_t 
     vt__samples_set_row_hook(h->S, NULL, NULL);
     vt__feed_close(h->feed);
     while ((begun = atomic_load_explicit(&h->begun, memory_order_acquire)) == BEGUN_NOT_YET)
-        vt__cpu_relax();
+        vt__wait_turn(h->pool, &w);
     VT__HAPPENS_AFTER(&h->begun);
     if (r != VT_OK || begun != VT_OK) {
         /* a failed search, or an insertion the evaluator does not cover (the hull
@@ -1243,6 +1276,7 @@ static int feed_finish(vt_hierarchy *h)
     const uint32_t *items = vt__feed_items(f), *xs;
     size_t c = 0, b, nx, j, no = 0;
     int r;
+    struct vt__wait w = VT__WAIT_INIT(1);
     flush_moves(h);
     for (;;) {
         int got;
@@ -1257,11 +1291,11 @@ static int feed_finish(vt_hierarchy *h)
             continue;
         }
         if ((got = vt__feed_claim(f, &b)) > 0)
-            feed_eval(h, 0, b);
+            feed_eval(h, 0, b), w = (struct vt__wait)VT__WAIT_INIT(1);
         else if (got < 0 && c == vt__feed_blocks(f))
             break;
         else
-            vt__cpu_relax(); /* a helper is on block c */
+            vt__wait_turn(h->pool, &w); /* a helper is on block c */
     }
     vt__pool_join(h->pool);
     h->feeding = 0;
@@ -1327,6 +1361,8 @@ static int step(vt_hierarchy *h, int *committed)
         feed_stop(h);
         return r;
     }
+    if (1 + nmv + nch > h->hw)
+        h->hw = 1 + nmv + nch;
     affect(h, s);
     for (j = 0; j < nmv; j++)
         affect(h, pv[j]);
@@ -1342,6 +1378,8 @@ static int step(vt_hierarchy *h, int *committed)
         heap_fix(h, 0, h->aff[j]);
         heap_fix(h, 1, h->aff[j]);
     }
+    if (h->nsites % RELEASE_PERIOD == 0)
+        release_scratch(h);
     return levels_upto(h);
 }
 
