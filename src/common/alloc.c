@@ -113,7 +113,8 @@ int vt__grow(const struct vt_allocator *al, void **ptr, size_t *cap, size_t need
     return VT_OK;
 }
 
-#if defined(__linux__) && (defined(MADV_POPULATE_WRITE) || defined(MADV_HUGEPAGE))
+#if defined(__linux__) &&                                                                          \
+    (defined(MADV_POPULATE_WRITE) || defined(MADV_HUGEPAGE) || defined(MADV_DONTNEED))
 /* madvise(advice) over the whole units of a block of at least min bytes that came from
  * the default allocator (a caller's allocator is left alone); advice only, a failure
  * (an older kernel) changes nothing. */
@@ -136,6 +137,16 @@ void vt__prefault(const struct vt_allocator *al, void *ptr, size_t bytes)
     advise(al, ptr, bytes, (size_t)256 << 10, 4096, MADV_POPULATE_WRITE);
 #else
     (void)al, (void)ptr, (void)bytes;
+#endif
+}
+
+void vt__release(const struct vt_allocator *al, void *ptr, size_t keep, size_t bytes)
+{
+#if defined(__linux__) && defined(MADV_DONTNEED)
+    if (ptr && keep < bytes)
+        advise(al, (char *)ptr + keep, bytes - keep, (size_t)64 << 10, 4096, MADV_DONTNEED);
+#else
+    (void)al, (void)ptr, (void)keep, (void)bytes;
 #endif
 }
 

@@ -25,6 +25,12 @@ void vt__advise_huge(const struct vt_allocator *al, void *ptr, size_t bytes);
  * touch - a trap costs microseconds in a VM.  For arrays the caller fills right away
  * (the per-sample arrays of a hierarchy).  Pure advice, like vt__advise_huge. */
 void vt__prefault(const struct vt_allocator *al, void *ptr, size_t bytes);
+/* The bytes of a block (from the default allocator) past its first `keep` of `bytes`
+ * hold nothing that is needed: give their whole pages back to the system (Linux
+ * madvise(MADV_DONTNEED); they read as zeros if touched again).  For scratch arrays
+ * whose high-water mark is long past: the block and its capacity stay as they are, so
+ * nothing can fail.  Advice only, for tails of at least 64 kB. */
+void vt__release(const struct vt_allocator *al, void *ptr, size_t keep, size_t bytes);
 /* n * elem without overflow; returns 0 (and sets *out to SIZE_MAX) on overflow. */
 int vt__mul_ok(size_t n, size_t elem, size_t *out);
 

@@ -17,6 +17,7 @@
 #include "voroterra/sibson.h"
 
 #include <pthread.h>
+#include <sched.h>
 #include <stdatomic.h>
 #include <string.h>
 #include <time.h>
@@ -78,6 +79,10 @@ struct vt__pool {
     int quit;
     unsigned launched; /* helpers of a vt__pool_launch not yet joined */
     struct stream st;
+    atomic_int busy;    /* a wait saw the machine busy (vt__pool_usable) */
+    int64_t solo_until; /* ns: batches run on the caller alone until then, 0 = no */
+    int64_t backoff;    /* ns: the next such while */
+    unsigned quiet;     /* batches since the machine was last seen busy */
 };
 
 /* Run the stream's block b on this worker and publish it (release: the consumer
@@ -133,6 +138,74 @@ static int sibson_range(void *ctx, unsigned worker, size_t begin, size_t end)
  * thread costs tens of microseconds (more in a VM) - a large share of a batch. */
 #define SPIN_NS 300000L
 
+#define SPIN_TURNS 2048       /* about 40 us of pauses (18 ns each on the project machine) */
+#define YIELD_BUSY_NS 50000L  /* a yield that took this long gave the CPU to another thread */
+#define WAIT_BUSY_NS 1000000L /* a caller's wait this long: a helper waited for a CPU */
+#define SOLO_MIN_NS 5000000L  /* the first while on one thread after the machine was busy */
+#define SOLO_MAX_NS 1000000000L
+#define QUIET_BATCHES 256 /* batches without a sign after which the while starts over */
+
+static int64_t now_ns(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (int64_t)t.tv_sec * 1000000000 + t.tv_nsec;
+}
+
+/* A yield of the CPU; 1 if it was given away for long (other runnable threads). */
+static int yield_busy(void)
+{
+    int64_t t = now_ns();
+    sched_yield();
+    return now_ns() - t > YIELD_BUSY_NS;
+}
+
+void vt__wait_turn(struct vt__pool *p, struct vt__wait *w)
+{
+    if (w->turns < SPIN_TURNS) {
+        ++w->turns;
+        vt__cpu_relax();
+        return;
+    }
+    if (!w->caller) {
+        sched_yield();
+        return;
+    }
+    if (w->t0 == 0)
+        w->t0 = now_ns();
+    if (yield_busy() || now_ns() - w->t0 > WAIT_BUSY_NS)
+        atomic_store_explicit(&p->busy, 1, memory_order_relaxed);
+}
+
+void vt__pool_note_busy(struct vt__pool *p)
+{
+    atomic_store_explicit(&p->busy, 1, memory_order_relaxed);
+}
+
+unsigned vt__pool_usable(struct vt__pool *p)
+{
+    int64_t t;
+    if (p->nstarted == 0)
+        return 1;
+    if (atomic_exchange_explicit(&p->busy, 0, memory_order_relaxed)) {
+        t = now_ns();
+        if (p->backoff < SOLO_MIN_NS)
+            p->backoff = SOLO_MIN_NS;
+        p->solo_until = t + p->backoff;
+        p->backoff = p->backoff < SOLO_MAX_NS / 2 ? 2 * p->backoff : SOLO_MAX_NS;
+        p->quiet = 0;
+        return 1;
+    }
+    if (p->solo_until) {
+        if (now_ns() < p->solo_until)
+            return 1;
+        p->solo_until = 0; /* a batch with helpers again: it tells whether it is over */
+    }
+    if (++p->quiet >= QUIET_BATCHES)
+        p->backoff = SOLO_MIN_NS, p->quiet = 0;
+    return 1 + p->nstarted;
+}
+
 static long elapsed_ns(const struct timespec *t0)
 {
     struct timespec t;
@@ -140,32 +213,44 @@ static long elapsed_ns(const struct timespec *t0)
     return (t.tv_sec - t0->tv_sec) * 1000000000L + (t.tv_nsec - t0->tv_nsec);
 }
 
-/* Spin until *gen differs from seen or the budget is spent; 1 if it changed. */
-static int spin_for(atomic_ulong *gen, unsigned long seen)
+/* One turn of a spin that ends in a sleep: pauses, then yields of the CPU.  1 when
+ * it is time to sleep instead: the budget is spent, or a yield gave the CPU away
+ * for long - another thread needed it (perhaps the caller, placed on this CPU for a
+ * moment), and spinning on would only take its time.  Not a sign of a busy machine
+ * by itself: only the caller's waits decide that (vt__pool_usable). */
+#define YIELD_BUSY_NS 50000L
+
+static int spin_turn(const struct timespec *t0, unsigned *turns)
 {
-    struct timespec t0;
-    unsigned i = 0;
-    clock_gettime(CLOCK_MONOTONIC, &t0);
-    for (;;) {
-        if (atomic_load_explicit(gen, memory_order_acquire) != seen)
-            return 1;
-        if ((++i & 255) == 0 && elapsed_ns(&t0) > SPIN_NS)
-            return 0;
+    if (*turns < SPIN_TURNS) {
+        ++*turns;
         vt__cpu_relax();
+        return (*turns & 255) == 0 && elapsed_ns(t0) > SPIN_NS;
     }
+    return yield_busy() || elapsed_ns(t0) > SPIN_NS;
 }
 
-/* Spin until *n is 0 or the budget is spent (the caller waiting for its helpers). */
-static void spin_until_zero(atomic_uint *n)
+/* Spin until *gen differs from seen or it is time to sleep; 1 if it changed. */
+static int spin_for(struct vt__pool *p, unsigned long seen)
 {
     struct timespec t0;
-    unsigned i = 0;
+    unsigned turns = 0;
     clock_gettime(CLOCK_MONOTONIC, &t0);
-    while (atomic_load_explicit(n, memory_order_acquire) != 0) {
-        if ((++i & 255) == 0 && elapsed_ns(&t0) > SPIN_NS)
+    while (atomic_load_explicit(&p->gen, memory_order_acquire) == seen)
+        if (spin_turn(&t0, &turns))
+            return 0;
+    return 1;
+}
+
+/* Spin until *n is 0 or it is time to sleep (the caller waiting for its helpers). */
+static void spin_until_zero(struct vt__pool *p)
+{
+    struct timespec t0;
+    unsigned turns = 0;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    while (atomic_load_explicit(&p->pending, memory_order_acquire) != 0)
+        if (spin_turn(&t0, &turns))
             return;
-        vt__cpu_relax();
-    }
 }
 
 static void *helper_main(void *arg)
@@ -175,7 +260,7 @@ static void *helper_main(void *arg)
     unsigned long seen = 0;
     for (;;) {
         int take;
-        spin_for(&p->gen, seen);
+        spin_for(p, seen);
         pthread_mutex_lock(&p->mu);
         while (!p->quit && atomic_load(&p->gen) == seen)
             pthread_cond_wait(&p->go, &p->mu);
@@ -244,6 +329,8 @@ int vt__pool_create(const vt_delaunay *dt, unsigned nthreads, const struct vt_al
     memset(p, 0, sizeof *p);
     atomic_init(&p->gen, 0);
     atomic_init(&p->pending, 0);
+    atomic_init(&p->busy, 0);
+    VT__ATOMIC_VARIABLE(&p->busy, sizeof p->busy);
     VT__ATOMIC_VARIABLE(&p->gen, sizeof p->gen);
     VT__ATOMIC_VARIABLE(&p->pending, sizeof p->pending);
     VT__ATOMIC_VARIABLE(&p->st.next, sizeof p->st.next);
@@ -289,7 +376,7 @@ static void start_helpers(struct vt__pool *p, unsigned nh)
 /* Until every helper of the batch is done: spin a while, then sleep. */
 static void wait_helpers(struct vt__pool *p)
 {
-    spin_until_zero(&p->pending);
+    spin_until_zero(p);
     pthread_mutex_lock(&p->mu);
     while (atomic_load_explicit(&p->pending, memory_order_acquire))
         pthread_cond_wait(&p->done, &p->mu);
@@ -299,7 +386,7 @@ static void wait_helpers(struct vt__pool *p)
 
 int vt__pool_run(struct vt__pool *p, size_t n, size_t min_per_thread, vt__pool_fn fn, void *ctx)
 {
-    unsigned use = 1 + p->nstarted, k;
+    unsigned use = vt__pool_usable(p), k;
     size_t chunk;
     int r = VT_OK;
     while (use > 1 && n / use < min_per_thread)
@@ -327,7 +414,8 @@ int vt__pool_stream(struct vt__pool *p, const size_t *cut, size_t nb, vt__pool_f
                     vt__pool_consume_fn consume, void (*before)(void *ctx), void *ctx)
 {
     struct stream *s = &p->st;
-    unsigned use = 1 + p->nstarted, k;
+    unsigned use = vt__pool_usable(p), k;
+    struct vt__wait w = VT__WAIT_INIT(1);
     size_t c = 0;
     int r;
     if (nb < 2 || use == 1) { /* nothing to overlap: block, digest, block, ... */
@@ -378,9 +466,10 @@ int vt__pool_stream(struct vt__pool *p, const size_t *cut, size_t nb, vt__pool_f
             stream_block(s, 0, b);
             continue;
         }
+        w = (struct vt__wait)VT__WAIT_INIT(1);
         while (atomic_load_explicit(&s->done[c], memory_order_acquire) != s->stamp)
-            vt__cpu_relax(); /* a helper is on block c: a few microseconds; then the
-                            next turn consumes it */
+            vt__wait_turn(p, &w); /* a helper is on block c: a few microseconds; then
+                                     the next turn consumes it */
     }
     /* after a failure: no block is started any more; let the running ones end */
     atomic_store_explicit(&s->next, nb, memory_order_relaxed);

@@ -3,6 +3,7 @@
 #define VT_ENCODER_POOL_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 #include "voroterra/delaunay.h"
 #include "voroterra/status.h"
@@ -23,6 +24,18 @@ int vt__pool_eval(struct vt__pool *p, const double *values, size_t n, const doub
 
 /* Threads of the pool, the caller's included (workers are numbered 0 .. that - 1). */
 unsigned vt__pool_threads(const struct vt__pool *p);
+
+/* The threads the next batch should use: vt__pool_threads, or 1 for a while after the
+ * machine was seen busy - more runnable threads than CPUs (other work), where a
+ * batch's caller waits for helpers that wait for a CPU, and one thread is faster
+ * (Crater Lake to 1000 tiles next to one busy process: 0.21 s on one thread, 0.30 s
+ * on two).  Seen busy: a wait of the caller for a helper lasting over a millisecond,
+ * or a yield of the caller's CPU that took 50 microseconds.  The while doubles (5 ms to 1 s)
+ * as long as it recurs.  vt__pool_run and vt__pool_stream apply it themselves;
+ * callers of vt__pool_launch ask first.  Results never depend on it. */
+unsigned vt__pool_usable(struct vt__pool *p);
+/* Count the machine as seen busy now (what the waits do; for tests). */
+void vt__pool_note_busy(struct vt__pool *p);
 
 /* Split [0, n) into one contiguous range per thread (fewer when a range would hold
  * less than min_per_thread) and call fn(ctx, worker, begin, end) on each, the
@@ -50,6 +63,25 @@ int vt__pool_stream(struct vt__pool *p, const size_t *cut, size_t nb, vt__pool_f
 unsigned vt__pool_launch(struct vt__pool *p, unsigned nh, void (*task)(void *ctx, unsigned worker),
                          void *ctx);
 void vt__pool_join(struct vt__pool *p);
+
+/* A wait for another thread's progress, one vt__wait_turn per poll: a pause for the
+ * first turns (tens of microseconds), a yield of the CPU at each turn after that.
+ * With more runnable threads than CPUs - other work on the machine - the thread
+ * waited for may be waiting for this one's CPU: a pure spin burnt whole time slices
+ * (Crater Lake to 1000 tiles 0.13 s alone, 0.5-1.8 s next to one busy process).  The
+ * waits tell the pool when the machine is busy (vt__pool_usable).  caller: the
+ * thread that started the batch (only its long waits are a sign: a helper may
+ * legitimately wait for the caller's serial work). */
+struct vt__wait {
+    unsigned turns;
+    int caller;
+    int64_t t0; /* ns, the first yield */
+};
+#define VT__WAIT_INIT(caller)                                                                      \
+    {                                                                                              \
+        0, (caller), 0                                                                             \
+    }
+void vt__wait_turn(struct vt__pool *p, struct vt__wait *w);
 
 /* Pause between polls of a flag another thread is about to set (x86: the pause
  * instruction, which also leaves a sibling hyperthread its share of the core). */

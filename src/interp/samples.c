@@ -769,6 +769,15 @@ void vt__samples_set_row_hook(vt_samples *S, void (*hook)(void *ctx, const uint3
     S->row_hook = hook, S->row_ctx = ctx;
 }
 
+void vt__samples_release_scratch(vt_samples *S, size_t keep)
+{
+    vt__release(&S->al, S->changed, keep * sizeof *S->changed, S->cap_changed * sizeof *S->changed);
+    vt__release(&S->al, S->sortbuf, keep * sizeof *S->sortbuf, S->cap_sortbuf * sizeof *S->sortbuf);
+    vt__release(&S->al, S->moved, keep * sizeof *S->moved, S->cap_moved * sizeof *S->moved);
+    vt__release(&S->al, S->prev, keep * sizeof *S->prev, S->cap_prev * sizeof *S->prev);
+    vt__release(&S->al, S->xtra, keep * sizeof *S->xtra, S->cap_xtra * sizeof *S->xtra);
+}
+
 const uint32_t *vt__samples_extras(const vt_samples *S, size_t *n)
 {
     *n = S->nxtra;

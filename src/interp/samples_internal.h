@@ -28,4 +28,10 @@ void vt__samples_set_row_hook(vt_samples *S, void (*hook)(void *ctx, const uint3
  * only within the parts they come from; [*n], valid until the next update. */
 const uint32_t *vt__samples_extras(const vt_samples *S, size_t *n);
 
+/* Between updates: the per-update lists (changes, moves, their sort scratch, the
+ * extras) need room for about `keep` entries from now on; the pages past that are
+ * given back (vt__release: capacities stay, nothing can fail).  The first update of
+ * a hierarchy changes every sample, later ones a few. */
+void vt__samples_release_scratch(vt_samples *S, size_t keep);
+
 #endif

@@ -5,8 +5,13 @@
  * without no-data and on scattered samples, for both selection rules; linear data is
  * exact after L0; the reported global errors equal an independent recomputation;
  * identical runs give identical insertion sequences; a trimmed hierarchy reads out
- * exactly what an untrimmed twin does; bad input.
+ * exactly what an untrimmed twin does; a run next to other busy threads (batches
+ * switching between helpers and one thread) equals the single-threaded one; bad
+ * input.
  */
+#include <pthread.h>
+#include <stdatomic.h>
+
 #include "voroterra/delaunay.h"
 #include "voroterra/hierarchy.h"
 #include "voroterra/sibson.h"
@@ -394,6 +399,74 @@ static void to_zero(const char *name, uint32_t w, uint32_t hh, unsigned threads,
     free(z);
 }
 
+/* Other work on the machine: threads that only spin while a run with helpers goes
+ * on.  Its waits see the CPUs taken and run batches on one thread for a while
+ * (vt__pool_usable), then try the helpers again; whatever the mix, the run must be
+ * the single-threaded one: insertion sequence, errors, and its final state against a
+ * recomputation. */
+static atomic_int spin_stop;
+
+static void *spinner(void *arg)
+{
+    volatile unsigned long x = 0;
+    (void)arg;
+    while (!atomic_load_explicit(&spin_stop, memory_order_relaxed))
+        x++;
+    return NULL;
+}
+
+static void busy_machine(void)
+{
+    uint32_t w = 97, hh = 61;
+    float *z = malloc((size_t)w * hh * sizeof *z);
+    struct vt_hierarchy_params prm;
+    struct vt_hierarchy_info ia, ib;
+    vt_hierarchy *a = NULL, *b = NULL;
+    pthread_t th[3];
+    size_t k, na = 0, nb = 0;
+    uint32_t *sa, *sb;
+    int nth = 0, r;
+    uint64_t seed = 31;
+    for (k = 0; k < (size_t)w * hh; k++)
+        z[k] =
+            (float)floor(terrain((double)(k % w) * 0.6, (double)(k / w) * 0.8) + 6 * t_unif(&seed));
+    vt_hierarchy_params_default(&prm);
+    prm.threads = 1;
+    CHECK(vt_hierarchy_create_grid(z, w, hh, &prm, NULL, &a) == VT_OK &&
+              vt_hierarchy_run(a, NULL, NULL) == VT_OK,
+          "busy machine: the single-threaded run");
+    atomic_store(&spin_stop, 0);
+    for (k = 0; k < 3; k++)
+        nth += pthread_create(&th[nth], NULL, spinner, NULL) == 0;
+    prm.threads = 2;
+    r = vt_hierarchy_create_grid(z, w, hh, &prm, NULL, &b);
+    if (r == VT_OK)
+        r = vt_hierarchy_run(b, NULL, NULL);
+    atomic_store(&spin_stop, 1);
+    while (nth > 0)
+        pthread_join(th[--nth], NULL);
+    CHECK(r == VT_OK, "busy machine: the run with helpers: %s", vt_strerror(r));
+    if (r == VT_OK && a) {
+        vt_hierarchy_sites(a, NULL, 0, &na);
+        vt_hierarchy_sites(b, NULL, 0, &nb);
+        sa = malloc((na + 1) * sizeof *sa), sb = malloc((nb + 1) * sizeof *sb);
+        vt_hierarchy_sites(a, sa, na, &na);
+        vt_hierarchy_sites(b, sb, nb, &nb);
+        CHECK(na == nb && memcmp(sa, sb, na * sizeof *sa) == 0,
+              "busy machine: insertion sequences differ (%zu and %zu sites)", na, nb);
+        vt_hierarchy_info(a, &ia);
+        vt_hierarchy_info(b, &ib);
+        CHECK(ia.rms == ib.rms && ia.linf == ib.linf && ib.linf == 0.0,
+              "busy machine: errors %g/%g and %g/%g", ia.rms, ia.linf, ib.rms, ib.linf);
+        CHECK(vt_hierarchy_verify(b) == VT_OK, "busy machine: final state: %s",
+              vt_hierarchy_errmsg(b));
+        free(sa), free(sb);
+    }
+    vt_hierarchy_destroy(a);
+    vt_hierarchy_destroy(b);
+    free(z);
+}
+
 /* Two identical runs, one trimmed (vt_hierarchy_trim) after it: every read-out - info,
  * levels, report, sites and heights, samples, errors, approximations, the stream -
  * equals the untrimmed twin's; refinement and the tile list are refused with a reason.
@@ -525,6 +598,7 @@ int main(void)
     grid_case("grid-quant-linf-to-end", 16, 12, 0.0, VT_SELECT_LINF, 1000, 10, 0.7);
     to_zero("to-zero-120x120-1-thread", 120, 120, 1, 21);
     to_zero("to-zero-97x61-2-threads", 97, 61, 2, 22);
+    busy_machine();
     /* anisotropic grids (geographic spacing in true proportions): sample (c, r) at
      * lattice (c*sx, r*sy) */
     g_sx = 7, g_sy = 5;

@@ -3,11 +3,14 @@
  * once whatever the thread count, the stream runs its prelude once before any
  * digest and hands its blocks to the consumer in ascending order, each once and only
  * after its results are complete, and a failing block stops the stream with its
- * status.
+ * status - also when batches switch between helpers and the caller alone (the
+ * machine seen busy: vt__pool_usable).
  */
+#define _POSIX_C_SOURCE 200809L /* nanosleep */
 #include "encoder/pool.h"
 
 #include <stdatomic.h>
+#include <time.h>
 
 #include "test_util.h"
 #include "voroterra/delaunay.h"
@@ -93,6 +96,18 @@ int main(void)
         int rep;
         CHECK(vt__pool_create(dt, threads[ti], NULL, &p) == VT_OK, "pool of %u", threads[ti]);
         CHECK(vt__pool_threads(p) >= 1 && vt__pool_threads(p) <= threads[ti], "threads");
+        {
+            /* busy: the next batch runs alone; once the while is over (at most a
+             * second, and no batch runs meanwhile whose waits could see the machine
+             * busy again), helpers again */
+            struct timespec ts = { 0, 20000000 };
+            int tries = 0;
+            vt__pool_note_busy(p);
+            CHECK(vt__pool_usable(p) == 1, "usable right after the machine was busy");
+            while (vt__pool_usable(p) != vt__pool_threads(p) && ++tries < 150)
+                nanosleep(&ts, NULL);
+            CHECK(tries < 150, "helpers still unused 3 s after the machine was busy");
+        }
         for (rep = 0; rep < 60; rep++) {
             size_t cut[MAXN + 1], nb = 0, n = 0, i, bad = 0;
             int r;
@@ -105,6 +120,8 @@ int main(void)
                     break;
                 n += len, cut[++nb] = n;
             }
+            if (rep % 5 == 2) /* the batches of this rep alone, or a few of them */
+                vt__pool_note_busy(p);
             reset(&J, n);
             r = vt__pool_stream(p, cut, nb, fn, consume, before, &J);
             CHECK(r == VT_OK, "stream status %d", r);
