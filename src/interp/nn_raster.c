@@ -76,6 +76,13 @@ struct ent {
     double xlo, xhi;  /* lattice x it can touch (padded far beyond rounding) */
 };
 
+/* Triangle slot t was examined by the current search; idx: its entry, or UINT32_MAX
+ * (filtered out).  A hash set instead of two arrays per triangle slot: 16 bytes per
+ * site less, and a search's few dozen triangles stay in a few cache lines. */
+struct mark {
+    uint32_t t, idx, stamp;
+};
+
 /* One entry's columns on the row a worker is at. */
 struct rowcols {
     int64_t lo, hi; /* inside columns, lo > hi when none */
@@ -97,10 +104,10 @@ struct vt__nnr {
     size_t nch;
     double bx0, by0, bx1, by1; /* its bounding box, lattice units */
     double chxy[2 * 64];       /* small change sets: the samples' lattice positions */
-    uint32_t *tmark, *tidx;    /* per triangle slot: search stamp, entry index */
-    size_t cap_t;
-    uint32_t epoch;
-    struct ent *e; /* read only once collected: the workers share it */
+    struct mark *mk;           /* the triangles this search examined: a hash set */
+    uint32_t mk_bits, mk_n;    /* 2^bits buckets, members */
+    uint32_t epoch;            /* a bucket is a member when its stamp is this */
+    struct ent *e;             /* read only once collected: the workers share it */
     size_t ne, cap_e;
     struct ent *e2; /* scratch for the sort */
     size_t cap_e2;
@@ -141,8 +148,7 @@ void vt__nnr_destroy(struct vt__nnr *r)
     if (!r)
         return;
     al = r->al;
-    vt__free(&al, r->tmark);
-    vt__free(&al, r->tidx);
+    vt__free(&al, r->mk);
     vt__free(&al, r->e);
     vt__free(&al, r->e2);
     vt__free(&al, r->perm);
@@ -177,18 +183,59 @@ static void fill_rest(const struct vt__nnr *r, int32_t t, struct ent *e)
     e->xhi = e->d.cx + e->d.rad * (1 + 1e-9) + 1;
 }
 
-static int grow_marks(struct vt__nnr *r, size_t ntri)
+static uint32_t mark_hash(const struct vt__nnr *r, int32_t t)
 {
-    size_t c1 = r->cap_t, c2 = r->cap_t;
+    return ((uint32_t)t * 0x9E3779B1u) >> (32 - r->mk_bits);
+}
+
+/* The bucket of slot t if the current search examined it, else NULL. */
+static struct mark *mark_find(const struct vt__nnr *r, int32_t t)
+{
+    uint32_t m = (1u << r->mk_bits) - 1, i = mark_hash(r, t);
+    for (;; i = (i + 1) & m) {
+        struct mark *b = &r->mk[i];
+        if (b->stamp != r->epoch)
+            return NULL;
+        if (b->t == (uint32_t)t)
+            return b;
+    }
+}
+
+/* A table of 2^bits buckets holding the current members (bits > the old ones). */
+static int mark_rehash(struct vt__nnr *r, uint32_t bits)
+{
+    struct mark *old = r->mk;
+    uint32_t n = r->mk ? 1u << r->mk_bits : 0, i;
+    struct mark *mk = vt__alloc(&r->al, ((size_t)1 << bits) * sizeof *mk);
+    if (!mk)
+        return VT_E_NOMEM;
+    memset(mk, 0, ((size_t)1 << bits) * sizeof *mk);
+    r->mk = mk, r->mk_bits = bits;
+    if (r->epoch == 0)
+        r->epoch = 1; /* a fresh table: stamp 0 is no member */
+    for (i = 0; i < n; i++)
+        if (old[i].stamp == r->epoch) {
+            uint32_t m = (1u << bits) - 1, j = mark_hash(r, (int32_t)old[i].t);
+            while (mk[j].stamp == r->epoch)
+                j = (j + 1) & m;
+            mk[j] = old[i];
+        }
+    vt__free(&r->al, old);
+    return VT_OK;
+}
+
+/* Mark slot t examined (it is not yet), with entry idx. */
+static int mark_add(struct vt__nnr *r, int32_t t, uint32_t idx)
+{
+    uint32_t m, i;
     int st;
-    if (ntri <= r->cap_t)
-        return VT_OK;
-    if ((st = vt__grow(&r->al, (void **)&r->tmark, &c1, ntri, sizeof *r->tmark)) != VT_OK)
+    if (2 * (r->mk_n + 1) > (1u << r->mk_bits) && (st = mark_rehash(r, r->mk_bits + 1)) != VT_OK)
         return st;
-    memset(r->tmark + r->cap_t, 0, (c1 - r->cap_t) * sizeof *r->tmark);
-    if ((st = vt__grow(&r->al, (void **)&r->tidx, &c2, c1, sizeof *r->tidx)) != VT_OK)
-        return st;
-    r->cap_t = c1;
+    m = (1u << r->mk_bits) - 1, i = mark_hash(r, t);
+    while (r->mk[i].stamp == r->epoch)
+        i = (i + 1) & m;
+    r->mk[i].t = (uint32_t)t, r->mk[i].idx = idx, r->mk[i].stamp = r->epoch;
+    r->mk_n++;
     return VT_OK;
 }
 
@@ -205,22 +252,23 @@ static int add_entry(struct vt__nnr *r, int32_t t, size_t nstar)
         return st;
     e = &r->e[r->ne];
     vt__disk_init(&e->d, r->dt->pts[v[0]], r->dt->pts[v[1]], r->dt->pts[v[2]]);
-    r->tmark[t] = r->epoch, r->tidx[t] = UINT32_MAX; /* examined */
     if (nstar > 0 && !may_contain(r, nstar, e))
-        return VT_OK;
+        return mark_add(r, t, UINT32_MAX); /* examined, filtered out */
     fill_rest(r, t, e);
-    r->tidx[t] = (uint32_t)r->ne++;
-    return VT_OK;
+    return mark_add(r, t, (uint32_t)r->ne++);
 }
 
 /* A new search: every triangle unmarked. */
-static void new_search(struct vt__nnr *r)
+static int new_search(struct vt__nnr *r)
 {
-    r->ne = 0;
+    r->ne = 0, r->mk_n = 0;
+    if (!r->mk)
+        return mark_rehash(r, 7);
     if (++r->epoch == 0) {
-        memset(r->tmark, 0, r->cap_t * sizeof *r->tmark);
+        memset(r->mk, 0, ((size_t)1 << r->mk_bits) * sizeof *r->mk);
         r->epoch = 1;
     }
+    return VT_OK;
 }
 
 /* Can circle e contain a sample of the change set?  Conservative (margins far above
@@ -259,7 +307,8 @@ static int collect(struct vt__nnr *r, uint32_t s)
     int32_t e0, e;
     size_t nstar, i;
     int st;
-    new_search(r);
+    if ((st = new_search(r)) != VT_OK)
+        return st;
     e0 = e = dt->vedge[s];
     do {
         int32_t t = vt__tri_of(e);
@@ -284,7 +333,7 @@ static int collect(struct vt__nnr *r, uint32_t s)
         int j;
         for (j = 0; j < 3; j++) {
             int32_t u = vt__tri_of(dt->tri[r->e[i].t].n[j]);
-            if (r->tmark[u] != r->epoch && !vt__tri_is_inf(dt, u) &&
+            if (!mark_find(r, u) && !vt__tri_is_inf(dt, u) &&
                 (st = add_entry(r, u, nstar)) != VT_OK)
                 return st;
         }
@@ -297,7 +346,8 @@ static int collect_all(struct vt__nnr *r)
 {
     size_t t;
     int st;
-    new_search(r);
+    if ((st = new_search(r)) != VT_OK)
+        return st;
     for (t = 0; t < r->dt->ntri; t++)
         if (!vt__tri_is_inf(r->dt, (int32_t)t) && (st = add_entry(r, (int32_t)t, 0)) != VT_OK)
             return st;
@@ -319,12 +369,13 @@ static int sort_entries(struct vt__nnr *r)
     if ((st = vt__grow(&r->al, (void **)&r->perm, &r->cap_perm, 2 * n, sizeof *r->perm)) != VT_OK ||
         (st = vt__grow(&r->al, (void **)&r->e2, &r->cap_e2, n, sizeof *r->e2)) != VT_OK)
         return st;
-    for (i = 0; i < n; i++) /* the slots (distinct, below ntri); tidx leads back */
+    for (i = 0; i < n; i++) /* the slots (distinct, below ntri); the marks lead back */
         r->perm[i] = (uint32_t)r->e[i].t;
     ts = vt__sort_u32(r->perm, r->perm + n, n, r->dt->ntri);
     for (i = 0; i < n; i++) {
-        r->e2[i] = r->e[r->tidx[ts[i]]];
-        r->tidx[ts[i]] = (uint32_t)i;
+        struct mark *b = mark_find(r, (int32_t)ts[i]);
+        r->e2[i] = r->e[b->idx];
+        b->idx = (uint32_t)i;
     }
     t = r->e, r->e = r->e2, r->e2 = t;
     i = r->cap_e, r->cap_e = r->cap_e2, r->cap_e2 = i;
@@ -344,8 +395,8 @@ static int finish_begin(struct vt__nnr *r, const vt_delaunay *dt)
         int j;
         for (j = 0; j < 3; j++) {
             int32_t u = vt__tri_of(dt->tri[r->e[i].t].n[j]);
-            r->e[i].nb[j] =
-                r->tmark[u] == r->epoch && r->tidx[u] != UINT32_MAX ? (int32_t)r->tidx[u] : -1;
+            const struct mark *b = mark_find(r, u);
+            r->e[i].nb[j] = b && b->idx != UINT32_MAX ? (int32_t)b->idx : -1;
         }
     }
     for (k = 0; k < r->nwork; k++) {
@@ -525,7 +576,7 @@ int vt__nnr_begin(struct vt__nnr *r, const vt_delaunay *dt, const double *values
         if (i < 64) /* the positions the search's filter tests, once */
             r->chxy[2 * i] = x, r->chxy[2 * i + 1] = y;
     }
-    if ((st = grow_marks(r, dt->ntri)) != VT_OK || (st = collect(r, s)) != VT_OK)
+    if ((st = collect(r, s)) != VT_OK)
         return st;
     return finish_begin(r, dt);
 }
@@ -539,7 +590,7 @@ int vt__nnr_begin_all(struct vt__nnr *r, const vt_delaunay *dt, const double *va
     r->dt = dt, r->values = values, r->w = w, r->sx = sx, r->sy = sy;
     r->fref = values[0];
     r->ch = NULL, r->nch = 0;
-    if ((st = grow_marks(r, dt->ntri)) != VT_OK || (st = collect_all(r)) != VT_OK)
+    if ((st = collect_all(r)) != VT_OK)
         return st;
     return finish_begin(r, dt);
 }
