@@ -85,7 +85,8 @@ struct vt_hierarchy {
     uint32_t w, h;
     uint32_t sx, sy;  /* grid lattice scale */
     size_t n;         /* sample slots */
-    double *f;        /* [n] values, NaN = no data */
+    double *f;        /* [n] values, NaN = no data (scattered samples; NULL for grids) */
+    float *fg;        /* [n] grids: the values as given (float: 4 bytes per sample less) */
     int32_t *pxy;     /* [2n] lattice positions of scattered samples (NULL for grids) */
     uint8_t *valid;   /* [n] */
     double *e;        /* [n] current errors */
@@ -138,6 +139,12 @@ struct vt_hierarchy {
     double trim_linf; /* the global max |error| when it went */
     char errmsg[160];
 };
+
+/* Sample k's value (NaN = no data). */
+static inline double fz(const vt_hierarchy *h, size_t k)
+{
+    return h->fg ? (double)h->fg[k] : h->f[k];
+}
 
 static void set_err(vt_hierarchy *h, const char *fmt, ...)
 {
@@ -198,6 +205,7 @@ void vt_hierarchy_destroy(vt_hierarchy *h)
     release_work(h);
     vt__free(&al, h->want);
     vt__free(&al, h->f);
+    vt__free(&al, h->fg);
     vt__free(&al, h->pxy);
     vt__free(&al, h->valid);
     vt__free(&al, h->e);
@@ -412,7 +420,7 @@ static int add_site(vt_hierarchy *h, uint32_t s, uint32_t k)
         return r;
     /* quantised heights (round half to even: nearbyint in the default rounding mode,
      * which the decoder reproduces exactly) */
-    h->vals[s] = h->quant > 0 ? h->quant * nearbyint(h->f[k] / h->quant) : h->f[k];
+    h->vals[s] = h->quant > 0 ? h->quant * nearbyint(fz(h, k) / h->quant) : fz(h, k);
     h->site_sample[s] = k;
     h->is_site[k] = 1;
     memset(&h->tiles[s], 0, sizeof h->tiles[s]);
@@ -670,7 +678,7 @@ static int grow_queries(vt_hierarchy *h, size_t n)
 static void first_value(vt_hierarchy *h, uint32_t k, double a)
 {
     uint32_t o = h->own[k];
-    h->e[k] = h->f[k] - a;
+    h->e[k] = fz(h, k) - a;
     list_link(h, o, k);
     h->tiles[o].count++;
     h->tiles[o].sum += qsq(h, h->e[k]);
@@ -684,7 +692,7 @@ static void new_value(vt_hierarchy *h, uint32_t k, double a)
 {
     uint32_t o = h->own[k];
     struct tile *t = &h->tiles[o];
-    double en = h->f[k] - a, v = fabs(en);
+    double en = fz(h, k) - a, v = fabs(en);
     int64_t d = qsq(h, en) - qsq(h, h->e[k]);
     affect(h, o);
     t->sum += d;
@@ -867,10 +875,10 @@ static int init_common(vt_hierarchy *h)
     for (k = 0; k < h->n; k++) {
         if (!h->valid[k])
             continue;
-        if (h->f[k] < h->zmin)
-            h->zmin = h->f[k];
-        if (h->f[k] > h->zmax)
-            h->zmax = h->f[k];
+        if (fz(h, k) < h->zmin)
+            h->zmin = fz(h, k);
+        if (fz(h, k) > h->zmax)
+            h->zmax = fz(h, k);
     }
     if (h->nvalid < 3) {
         set_err(h, "only %zu valid samples", h->nvalid);
@@ -970,7 +978,10 @@ static int alloc_arrays(vt_hierarchy *h, size_t n)
 {
     size_t k;
     h->n = n;
-    h->f = vt__alloc(&h->al, (n + 1) * sizeof *h->f);
+    if (h->grid)
+        h->fg = vt__alloc(&h->al, (n + 1) * sizeof *h->fg);
+    else
+        h->f = vt__alloc(&h->al, (n + 1) * sizeof *h->f);
     h->valid = vt__alloc(&h->al, n + 1);
     h->e = vt__alloc(&h->al, (n + 1) * sizeof *h->e);
     h->is_site = vt__alloc(&h->al, n + 1);
@@ -978,9 +989,12 @@ static int alloc_arrays(vt_hierarchy *h, size_t n)
         memset(h->is_site, 0, n + 1);
     h->next = vt__alloc(&h->al, (n + 1) * sizeof *h->next);
     h->prev = vt__alloc(&h->al, (n + 1) * sizeof *h->prev);
-    if (!(h->f && h->valid && h->e && h->is_site && h->next && h->prev))
+    if (!((h->f || h->fg) && h->valid && h->e && h->is_site && h->next && h->prev))
         return VT_E_NOMEM;
-    vt__prefault(&h->al, h->f, (n + 1) * sizeof *h->f);
+    if (h->fg)
+        vt__prefault(&h->al, h->fg, (n + 1) * sizeof *h->fg);
+    else
+        vt__prefault(&h->al, h->f, (n + 1) * sizeof *h->f);
     vt__prefault(&h->al, h->e, (n + 1) * sizeof *h->e);
     vt__prefault(&h->al, h->valid, n + 1);
     vt__prefault(&h->al, h->next, (n + 1) * sizeof *h->next);
@@ -1033,14 +1047,17 @@ static int new_handle(const struct vt_hierarchy_params *params, const struct vt_
     return VT_OK;
 }
 
-/* With the values in h->f: mark no-data (non-finite), build everything, hand over. */
+/* With the values in h->f or h->fg: mark no-data (non-finite), build everything,
+ * hand over. */
 static int finish_create(vt_hierarchy *h, vt_hierarchy **out)
 {
     size_t k;
     int r;
     for (k = 0; k < h->n; k++) {
-        h->valid[k] = isfinite(h->f[k]) ? 1 : 0;
-        if (!h->valid[k])
+        h->valid[k] = isfinite(fz(h, k)) ? 1 : 0;
+        if (!h->valid[k] && h->fg)
+            h->fg[k] = NAN;
+        else if (!h->valid[k])
             h->f[k] = NAN;
         h->nvalid += h->valid[k];
     }
@@ -1058,7 +1075,7 @@ int vt_hierarchy_create_grid(const float *z, uint32_t w, uint32_t hh,
                              const struct vt_allocator *alloc, vt_hierarchy **out)
 {
     vt_hierarchy *h;
-    size_t k, n;
+    size_t n;
     int r;
     if (!out)
         return VT_E_INVALID;
@@ -1078,8 +1095,7 @@ int vt_hierarchy_create_grid(const float *z, uint32_t w, uint32_t hh,
     }
     if ((r = alloc_arrays(h, n)) != VT_OK)
         goto fail;
-    for (k = 0; k < n; k++)
-        h->f[k] = z[k];
+    memcpy(h->fg, z, n * sizeof *z);
     return finish_create(h, out);
 fail:
     vt_hierarchy_destroy(h);
@@ -1495,7 +1511,7 @@ int vt_hierarchy_sites(const vt_hierarchy *h, uint32_t *out, size_t cap, size_t 
 void vt_hierarchy_sample(const vt_hierarchy *h, size_t k, int32_t *x, int32_t *y, double *z)
 {
     position(h, k, x, y);
-    *z = h->f[k];
+    *z = fz(h, k);
 }
 
 double vt_hierarchy_site_value(const vt_hierarchy *h, size_t j)
@@ -1527,7 +1543,7 @@ double vt_hierarchy_error(const vt_hierarchy *h, size_t k)
 
 double vt_hierarchy_approx(const vt_hierarchy *h, size_t k)
 {
-    return h->valid[k] ? h->f[k] - h->e[k] : NAN;
+    return h->valid[k] ? fz(h, k) - h->e[k] : NAN;
 }
 
 int vt_hierarchy_tiles(const vt_hierarchy *h, struct vt_tile *out, size_t cap, size_t *n)
@@ -1612,9 +1628,9 @@ int vt_hierarchy_verify(vt_hierarchy *h)
         position(h, k, &x, &y);
         if (vt_sibson_value(sb, h->vals, 1, x, y, &a) != VT_OK)
             goto out;
-        if (!(fabs(h->f[k] - a - h->e[k]) <= tol)) {
+        if (!(fabs(fz(h, k) - a - h->e[k]) <= tol)) {
             set_err(h, "sample %zu: stored error %.17g, from scratch %.17g", k, h->e[k],
-                    h->f[k] - a);
+                    fz(h, k) - a);
             goto out;
         }
         if (vt_delaunay_nearest(dt, x, y, VT_NO_SITE, &o) != VT_OK ||
