@@ -38,8 +38,9 @@ struct vt_samples {
     size_t gw, gh;
     uint32_t *bstart, *bidx;
     uint32_t *owner;
-    uint8_t *cls;                /* CLS_* per sample */
-    uint32_t *seen, *rep, epoch; /* per-update stamps: owner-checked, reported */
+    uint8_t *cls;          /* CLS_* per sample */
+    uint32_t *mark, epoch; /* per sample: the update (bits 2..) that owner-checked (bit 0)
+                              or reported (bit 1) it: one word for both, 4 B less */
     uint32_t *changed, *moved, *prev;
     size_t nchanged, nmoved, cap_changed, cap_moved, cap_prev;
     uint32_t *sortbuf; /* radix-sort scratch for `changed` */
@@ -65,8 +66,7 @@ void vt_samples_destroy(vt_samples *S)
     vt__free(&al, S->bidx);
     vt__free(&al, S->owner);
     vt__free(&al, S->cls);
-    vt__free(&al, S->seen);
-    vt__free(&al, S->rep);
+    vt__free(&al, S->mark);
     vt__free(&al, S->changed);
     vt__free(&al, S->xtra);
     vt__free(&al, S->sortbuf);
@@ -119,18 +119,15 @@ static int alloc_common(const vt_delaunay *dt, size_t n, const struct vt_allocat
     S->n = n;
     S->owner = vt__alloc(&al, (n + 1) * sizeof *S->owner);
     S->cls = vt__alloc(&al, n + 1);
-    S->seen = vt__alloc(&al, (n + 1) * sizeof *S->seen);
-    S->rep = vt__alloc(&al, (n + 1) * sizeof *S->rep);
-    if (!S->owner || !S->cls || !S->seen || !S->rep) {
+    S->mark = vt__alloc(&al, (n + 1) * sizeof *S->mark);
+    if (!S->owner || !S->cls || !S->mark) {
         vt_samples_destroy(S);
         return VT_E_NOMEM;
     }
     vt__prefault(&al, S->owner, (n + 1) * sizeof *S->owner);
     vt__prefault(&al, S->cls, n + 1);
-    vt__prefault(&al, S->seen, (n + 1) * sizeof *S->seen);
-    vt__prefault(&al, S->rep, (n + 1) * sizeof *S->rep);
-    memset(S->seen, 0, (n + 1) * sizeof *S->seen);
-    memset(S->rep, 0, (n + 1) * sizeof *S->rep);
+    vt__prefault(&al, S->mark, (n + 1) * sizeof *S->mark);
+    memset(S->mark, 0, (n + 1) * sizeof *S->mark);
     *out = S;
     return VT_OK;
 }
@@ -386,13 +383,29 @@ static int push(const struct vt_allocator *al, uint32_t **arr, size_t *n, size_t
     return VT_OK;
 }
 
+#define MARK_SEEN 1u
+#define MARK_REP 2u
+#define MARK_EPOCHS (1u << 30)
+
+/* Flag f of sample k set in this update? */
+static inline int marked(const vt_samples *S, uint32_t k, uint32_t f)
+{
+    return (S->mark[k] >> 2) == S->epoch && (S->mark[k] & f);
+}
+
+static inline void set_mark(vt_samples *S, uint32_t k, uint32_t f)
+{
+    uint32_t m = S->mark[k];
+    S->mark[k] = ((m >> 2) == S->epoch ? m : S->epoch << 2) | f;
+}
+
 /* Report sample k as changed (once per update). */
 static int report(vt_samples *S, uint32_t k)
 {
     int r;
-    if (S->rep[k] == S->epoch)
+    if (marked(S, k, MARK_REP))
         return VT_OK;
-    S->rep[k] = S->epoch;
+    set_mark(S, k, MARK_REP);
     if (S->grid && (r = push(&S->al, &S->xtra, &S->nxtra, &S->cap_xtra, k)) != VT_OK)
         return r; /* (grid_star reports inline: everything else is an extra) */
     return push(&S->al, &S->changed, &S->nchanged, &S->cap_changed, k);
@@ -407,9 +420,9 @@ static int owner_check(vt_samples *S, const vt_delaunay *dt, uint32_t site, uint
     double qx, qy;
     int c, r;
     if (stamp) {
-        if (S->seen[k] == S->epoch)
+        if (marked(S, k, MARK_SEEN))
             return VT_OK;
-        S->seen[k] = S->epoch;
+        set_mark(S, k, MARK_SEEN);
     }
     if (o == site)
         return VT_OK;
@@ -496,7 +509,7 @@ static int in_circle_fn(vt_samples *S, const vt_delaunay *dt, uint32_t site, con
 {
     double qx, qy;
     int r;
-    if (S->seen[k] == S->epoch)
+    if (marked(S, k, MARK_SEEN))
         return VT_OK; /* already found inside an earlier created circle */
     vt_samples_position(S, k, &qx, &qy);
     if (vt__incircle_q(dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]], qx, qy) <= 0)
@@ -573,8 +586,8 @@ static int grid_star(vt_samples *S, const vt_delaunay *dt, uint32_t site)
             int64_t c = sp[2 * i] > next ? sp[2 * i] : next;
             for (; c <= sp[2 * i + 1]; c++) {
                 uint32_t k = (uint32_t)(row * S->w + c);
-                if (S->cls[k] == CLS_INSIDE && S->rep[k] != S->epoch) { /* report(), inline */
-                    S->rep[k] = S->epoch;
+                if (S->cls[k] == CLS_INSIDE && !marked(S, k, MARK_REP)) { /* report(), inline */
+                    set_mark(S, k, MARK_REP);
                     S->changed[S->nchanged++] = k;
                 }
                 if (owners && is_valid(S, k)) {
@@ -678,9 +691,8 @@ int vt_samples_update(vt_samples *S, const vt_delaunay *dt, uint32_t site, const
     if (!S || !dt || site >= dt->npts || dt->vedge[site] < 0)
         return VT_E_INVALID;
     S->nchanged = S->nmoved = S->nxtra = 0;
-    if (++S->epoch == 0) {
-        memset(S->seen, 0, (S->n + 1) * sizeof *S->seen);
-        memset(S->rep, 0, (S->n + 1) * sizeof *S->rep);
+    if (++S->epoch == MARK_EPOCHS) {
+        memset(S->mark, 0, (S->n + 1) * sizeof *S->mark);
         S->epoch = 1;
     }
     if (dt->last_kind == 2) {
