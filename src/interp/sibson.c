@@ -89,12 +89,6 @@ int vt_sibson_create(const vt_delaunay *dt, const struct vt_allocator *alloc, vt
     s->al = al;
     s->dt = dt;
     s->last = -1;
-    s->cache = vt__alloc(&al, ((size_t)1 << CIRC_BITS) * sizeof *s->cache);
-    if (!s->cache) {
-        vt__free(&al, s);
-        return VT_E_NOMEM;
-    }
-    memset(s->cache, 0, ((size_t)1 << CIRC_BITS) * sizeof *s->cache);
     *out = s;
     return VT_OK;
 }
@@ -253,6 +247,13 @@ static int coords_interior(vt_sibson *s, double qx, double qy, int32_t t)
     double total = 0;
     struct qctx q;
     int r;
+    if (!s->cache) { /* at the first interior query: the encoder's grid evaluators, which
+                        see only hull-edge samples, never need its 256 kB */
+        s->cache = vt__alloc(&s->al, ((size_t)1 << CIRC_BITS) * sizeof *s->cache);
+        if (!s->cache)
+            return VT_E_NOMEM;
+        memset(s->cache, 0, ((size_t)1 << CIRC_BITS) * sizeof *s->cache);
+    }
 
     q.s = s, q.qx = qx, q.qy = qy;
     q.lattice = qx == floor(qx) && qy == floor(qy) && qx >= 0 && qy >= 0 && qx <= VT_COORD_MAX &&
