@@ -32,6 +32,7 @@
 
 #include "common/alloc.h"
 #include "common/annotate.h"
+#include "common/sort.h"
 #include "encoder/feed.h"
 #include "encoder/pool.h"
 #include "interp/nn_raster.h"
@@ -127,7 +128,7 @@ struct vt_hierarchy {
     struct heap hp[2]; /* 0: mean squared error, 1: max |error| */
     size_t nsites, cap_sites;
 
-    uint32_t *aff, *affstamp, epoch;
+    uint32_t *aff; /* this step's affected tiles, then sort scratch (twice the room) */
     size_t naff, cap_aff;
     size_t hw; /* the largest step of this period (1 + moves + changes): release_scratch */
 
@@ -193,7 +194,6 @@ static void release_work(vt_hierarchy *h)
         h->hp[k].n = 0;
     }
     vt__free(al, h->aff), h->aff = NULL, h->cap_aff = 0;
-    vt__free(al, h->affstamp), h->affstamp = NULL;
 }
 
 void vt_hierarchy_destroy(vt_hierarchy *h)
@@ -389,12 +389,12 @@ static uint32_t linf_top(vt_hierarchy *h)
 
 static int grow_sites(vt_hierarchy *h, size_t need)
 {
-    void **arr[] = { (void **)&h->vals,      (void **)&h->site_sample, (void **)&h->tiles,
-                     (void **)&h->hp[0].a,   (void **)&h->hp[0].pos,   (void **)&h->hp[1].a,
-                     (void **)&h->hp[1].pos, (void **)&h->affstamp };
-    const size_t size[] = { sizeof *h->vals,      sizeof *h->site_sample, sizeof *h->tiles,
-                            sizeof *h->hp[0].a,   sizeof *h->hp[0].pos,   sizeof *h->hp[1].a,
-                            sizeof *h->hp[1].pos, sizeof *h->affstamp };
+    void **arr[] = { (void **)&h->vals,     (void **)&h->site_sample, (void **)&h->tiles,
+                     (void **)&h->hp[0].a,  (void **)&h->hp[0].pos,   (void **)&h->hp[1].a,
+                     (void **)&h->hp[1].pos };
+    const size_t size[] = { sizeof *h->vals,     sizeof *h->site_sample, sizeof *h->tiles,
+                            sizeof *h->hp[0].a,  sizeof *h->hp[0].pos,   sizeof *h->hp[1].a,
+                            sizeof *h->hp[1].pos };
     size_t j, cap = SIZE_MAX;
     int r = VT_OK;
     if (need <= h->cap_sites)
@@ -427,7 +427,6 @@ static int add_site(vt_hierarchy *h, uint32_t s, uint32_t k)
     h->tiles[s].argmax = NONE;
     h->tiles[s].head = NONE;
     h->hp[0].pos[s] = h->hp[1].pos[s] = NONE;
-    h->affstamp[s] = 0;
     h->nsites = (size_t)s + 1;
     return VT_OK;
 }
@@ -455,13 +454,25 @@ static void release_scratch(vt_hierarchy *h)
     h->hw = 0;
 }
 
-/* Tile s changed in this step (h->aff has room: reserved per step). */
+/* Tile s changed in this step (h->aff has room: reserved per step).  Repeats are
+ * dropped at the end (affected_unique): consecutive ones here already - a change set's
+ * samples come tile after tile. */
 static void affect(vt_hierarchy *h, uint32_t s)
 {
-    if (h->affstamp[s] == h->epoch)
-        return;
-    h->affstamp[s] = h->epoch;
-    h->aff[h->naff++] = s;
+    if (h->naff == 0 || h->aff[h->naff - 1] != s)
+        h->aff[h->naff++] = s;
+}
+
+/* The step's affected tiles, each once (ascending; the order of the heap fixes
+ * changes no key, so no result). */
+static void affected_unique(vt_hierarchy *h)
+{
+    uint32_t *a = vt__sort_u32(h->aff, h->aff + h->naff, h->naff, h->nsites);
+    size_t i, n = 0;
+    for (i = 0; i < h->naff; i++)
+        if (n == 0 || a[i] != h->aff[n - 1])
+            h->aff[n++] = a[i];
+    h->naff = n;
 }
 
 /* Global Einf, resolving the max-heap's top. */
@@ -1363,17 +1374,13 @@ static int step(vt_hierarchy *h, int *committed)
         return r;
     if ((r = step_update(h, s, &ch, &nch, &mv, &pv, &nmv)) != VT_OK)
         return r;
-    if (++h->epoch == 0) {
-        memset(h->affstamp, 0, h->nsites * sizeof *h->affstamp);
-        h->epoch = 1;
-    }
     /* The affected tiles: their keys are fixed in both heaps once all their data is
      * new, one after the other (each heap compares by the keys its members were
      * placed with, so every fix starts from a valid heap). */
     /* (the changed samples' tiles: as their new values come in, new_value) */
     h->naff = 0;
-    if ((r = vt__grow(&h->al, (void **)&h->aff, &h->cap_aff, 1 + nmv + nch, sizeof *h->aff)) !=
-        VT_OK) {
+    if ((r = vt__grow(&h->al, (void **)&h->aff, &h->cap_aff, 2 * (1 + nmv + nch),
+                      sizeof *h->aff)) != VT_OK) {
         feed_stop(h);
         return r;
     }
@@ -1390,6 +1397,7 @@ static int step(vt_hierarchy *h, int *committed)
     flush_moves(h); /* (an empty change set) */
     if (fabs(h->e[p]) > h->site_linf)
         h->site_linf = fabs(h->e[p]);
+    affected_unique(h);
     for (j = 0; j < h->naff; j++) {
         heap_fix(h, 0, h->aff[j]);
         heap_fix(h, 1, h->aff[j]);
