@@ -42,7 +42,7 @@
 
 #define NONE UINT32_MAX
 
-#define STALE (UINT32_MAX - 1) /* a tile's argmax is unknown; its bound holds */
+#define STALE_BIT 0x80000000u /* a tile's argmax is unknown; the other bits: its bound */
 
 /* A tile's largest |error| is kept lazily: a step that lowers the maximum (or moves
  * it away) only marks the tile stale with an upper bound - the old maximum, raised
@@ -53,13 +53,50 @@
  * same tile an eager rescan of every lowered maximum would give.  (Under the l2 rule
  * most tiles are never rescanned at all.) */
 struct tile {
-    __int128 sum;    /* sum of q(e^2) over the tile's samples */
+    uint64_t sum[2]; /* sum of q(e^2) over the tile's samples: a 128-bit integer in two
+                        words (8-byte alignment: a 24-byte record; tsum, tsum_add) */
     uint32_t count;  /* samples in the tile */
-    uint32_t argmax; /* non-site sample with the largest |error| (ties: smallest index),
-                        NONE: there is none, STALE: unknown */
-    uint32_t head;   /* first sample of the tile's list */
-    float bound;     /* STALE: no non-site sample's |error| exceeds it */
+    uint32_t argmax; /* non-site sample with the largest |error| (ties: smallest index;
+                        sample ids are below 2^31), NONE: there is none, or stale
+                        (is_stale): STALE_BIT | the bits of a float no non-site sample's
+                        |error| exceeds (tbound) */
 };
+
+/* A tile's list starts at its site's own sample, which never leaves it (it is nearest
+ * to its site): no list head to keep.  The site's sample is linked first. */
+
+static inline __int128 tsum(const struct tile *t)
+{
+    __int128 v;
+    memcpy(&v, t->sum, sizeof v);
+    return v;
+}
+
+static inline void tsum_add(struct tile *t, __int128 d)
+{
+    __int128 v = tsum(t) + d;
+    memcpy(t->sum, &v, sizeof v);
+}
+
+static inline int is_stale(const struct tile *t)
+{
+    return t->argmax != NONE && (t->argmax & STALE_BIT);
+}
+
+static inline float tbound(const struct tile *t)
+{
+    uint32_t b = t->argmax & ~STALE_BIT;
+    float f;
+    memcpy(&f, &b, sizeof f);
+    return f;
+}
+
+static inline void set_tbound(struct tile *t, float f)
+{
+    uint32_t b;
+    memcpy(&b, &f, sizeof b); /* f >= 0, at most +inf: below 2^31 */
+    t->argmax = STALE_BIT | b;
+}
 
 /* A heap entry carries its key: a sift compares neighbours in a[] without a
  * dependent load per comparison (with the keys in a per-site array, those loads were
@@ -245,13 +282,13 @@ static double tile_key(const vt_hierarchy *h, int which, uint32_t s)
         /* The tile's own site keeps its quantisation error (0 without quantisation):
          * it counts in the reported errors but not in the selection, which could not
          * reduce it.  The mean stays over all the tile's samples, as in the paper. */
-        __int128 sum = t->sum - (h->quant > 0 ? qsq(h, h->e[h->site_sample[s]]) : 0);
+        __int128 sum = tsum(t) - (h->quant > 0 ? qsq(h, h->e[h->site_sample[s]]) : 0);
         /* the same rounding either way; the 64-bit conversion is a single instruction,
          * the 128-bit one a library call, and heap sifts ask for many keys */
         double ds = (sum >> 63) == 0 ? (double)(int64_t)sum : (double)sum;
         return h->prm.select == VT_SELECT_L2SUM ? ds : t->count ? ds / (double)t->count : 0.0;
     }
-    return t->argmax == NONE ? 0.0 : t->argmax == STALE ? (double)t->bound : fabs(h->e[t->argmax]);
+    return t->argmax == NONE ? 0.0 : is_stale(t) ? (double)tbound(t) : fabs(h->e[t->argmax]);
 }
 
 /* a ranks above b: larger key, ties to the smaller site id. */
@@ -303,7 +340,7 @@ static void heap_fix(vt_hierarchy *h, int which, uint32_t s)
     struct hent x;
     /* a stale tile down to its site has no maximum left to bound (under the l2 rule
      * such tiles were three fifths of the max-heap at the end of a zero-error run) */
-    if (h->tiles[s].argmax == STALE && h->tiles[s].count <= 1)
+    if (is_stale(&h->tiles[s]) && h->tiles[s].count <= 1)
         h->tiles[s].argmax = NONE;
     x.key = tile_key(h, which, s), x.s = s;
     if (!(x.key > 0))
@@ -312,23 +349,26 @@ static void heap_fix(vt_hierarchy *h, int which, uint32_t s)
         heap_place(hp, hp->pos[s] == NONE ? hp->n++ : hp->pos[s], x);
 }
 
+/* Link sample k into tile s: its site's sample starts the list (an empty one), any
+ * other comes right after it. */
 static void list_link(vt_hierarchy *h, uint32_t s, uint32_t k)
 {
-    struct tile *t = &h->tiles[s];
-    h->prev[k] = NONE;
-    h->next[k] = t->head;
-    if (t->head != NONE)
-        h->prev[t->head] = k;
-    t->head = k;
+    uint32_t a = h->site_sample[s];
+    if (k == a) {
+        h->prev[k] = h->next[k] = NONE;
+        return;
+    }
+    h->prev[k] = a;
+    h->next[k] = h->next[a];
+    if (h->next[a] != NONE)
+        h->prev[h->next[a]] = k;
+    h->next[a] = k;
 }
 
-static void list_unlink(vt_hierarchy *h, uint32_t s, uint32_t k)
+/* Unlink sample k, not its tile's site's (which always has a predecessor). */
+static void list_unlink(vt_hierarchy *h, uint32_t k)
 {
-    struct tile *t = &h->tiles[s];
-    if (h->prev[k] != NONE)
-        h->next[h->prev[k]] = h->next[k];
-    else
-        t->head = h->next[k];
+    h->next[h->prev[k]] = h->next[k];
     if (h->next[k] != NONE)
         h->prev[h->next[k]] = h->prev[k];
 }
@@ -339,7 +379,7 @@ static uint32_t scan_max(const vt_hierarchy *h, uint32_t s)
 {
     uint32_t k, best = NONE;
     double bv = -1;
-    for (k = h->tiles[s].head; k != NONE; k = h->next[k]) {
+    for (k = h->site_sample[s]; k != NONE; k = h->next[k]) {
         double v = fabs(h->e[k]);
         if (h->is_site[k])
             continue; /* a site's (quantisation) error cannot be refined away */
@@ -357,23 +397,23 @@ static void rescan_max(vt_hierarchy *h, uint32_t s)
 /* Raise a stale tile's bound to cover |error| v (a float rounded up: still a bound). */
 static void raise_bound(struct tile *t, double v)
 {
-    if (v > (double)t->bound) {
+    if (v > (double)tbound(t)) {
         float b = (float)v;
-        t->bound = (double)b < v ? nextafterf(b, INFINITY) : b;
+        set_tbound(t, (double)b < v ? nextafterf(b, INFINITY) : b);
     }
 }
 
 /* The tile's maximum, of |error| v, is lowered or leaves: from now on only bounded. */
 static void make_stale(struct tile *t, double v)
 {
-    t->argmax = STALE, t->bound = 0;
+    set_tbound(t, 0.0f);
     raise_bound(t, v);
 }
 
 /* Tile s with its maximum known (rescanned and re-keyed in the max-heap if stale). */
 static void resolve(vt_hierarchy *h, uint32_t s)
 {
-    if (h->tiles[s].argmax == STALE) {
+    if (is_stale(&h->tiles[s])) {
         rescan_max(h, s);
         heap_fix(h, 1, s);
     }
@@ -382,7 +422,7 @@ static void resolve(vt_hierarchy *h, uint32_t s)
 /* The tile of the largest non-site |error| (exact), NONE without tiles. */
 static uint32_t linf_top(vt_hierarchy *h)
 {
-    while (h->hp[1].n && h->tiles[h->hp[1].a[0].s].argmax == STALE)
+    while (h->hp[1].n && is_stale(&h->tiles[h->hp[1].a[0].s]))
         resolve(h, h->hp[1].a[0].s);
     return h->hp[1].n ? h->hp[1].a[0].s : NONE;
 }
@@ -425,7 +465,6 @@ static int add_site(vt_hierarchy *h, uint32_t s, uint32_t k)
     h->is_site[k] = 1;
     memset(&h->tiles[s], 0, sizeof h->tiles[s]);
     h->tiles[s].argmax = NONE;
-    h->tiles[s].head = NONE;
     h->hp[0].pos[s] = h->hp[1].pos[s] = NONE;
     h->nsites = (size_t)s + 1;
     return VT_OK;
@@ -495,7 +534,7 @@ static double global_linf_const(const vt_hierarchy *h)
         return h->trim_linf;
     if (hp->n == 0)
         return best;
-    if (h->tiles[hp->a[0].s].argmax != STALE) /* the usual case */
+    if (!is_stale(&h->tiles[hp->a[0].s])) /* the usual case */
         return hp->a[0].key > best ? hp->a[0].key : best;
     stack = vt__alloc((struct vt_allocator *)&h->al, hp->n * sizeof *stack);
     if (!stack) { /* no memory for the search: every non-site error, directly */
@@ -511,7 +550,7 @@ static double global_linf_const(const vt_hierarchy *h)
         uint32_t s = hp->a[i].s, k;
         if (hp->a[i].key <= best)
             continue;
-        k = h->tiles[s].argmax == STALE ? scan_max(h, s) : h->tiles[s].argmax;
+        k = is_stale(&h->tiles[s]) ? scan_max(h, s) : h->tiles[s].argmax;
         if (k != NONE && fabs(h->e[k]) > best)
             best = fabs(h->e[k]);
         if (2 * i + 1 < hp->n)
@@ -690,9 +729,10 @@ static void first_value(vt_hierarchy *h, uint32_t k, double a)
 {
     uint32_t o = h->own[k];
     h->e[k] = fz(h, k) - a;
-    list_link(h, o, k);
+    if (!h->is_site[k]) /* a site's own sample starts its list, empty from the start */
+        list_link(h, o, k);
     h->tiles[o].count++;
-    h->tiles[o].sum += qsq(h, h->e[k]);
+    tsum_add(&h->tiles[o], qsq(h, h->e[k]));
     h->total += qsq(h, h->e[k]);
 }
 
@@ -706,13 +746,13 @@ static void new_value(vt_hierarchy *h, uint32_t k, double a)
     double en = fz(h, k) - a, v = fabs(en);
     int64_t d = qsq(h, en) - qsq(h, h->e[k]);
     affect(h, o);
-    t->sum += d;
+    tsum_add(t, d);
     h->total += d;
     if (t->argmax == k) {
         if (v < fabs(h->e[k]))
             make_stale(t, fabs(h->e[k]));
     } else if (!h->is_site[k]) {
-        if (t->argmax == STALE) {
+        if (is_stale(t)) {
             raise_bound(t, v);
         } else {
             double bv = t->argmax == NONE ? -1 : fabs(h->e[t->argmax]);
@@ -721,6 +761,22 @@ static void new_value(vt_hierarchy *h, uint32_t k, double a)
         }
     }
     h->e[k] = en;
+}
+
+/* Sample k from tile o to new tile s, with the error it had before this step. */
+static void move_sample(vt_hierarchy *h, uint32_t s, uint32_t k, uint32_t o)
+{
+    int64_t c = qsq(h, h->e[k]);
+    if (h->tiles[o].argmax == k)
+        make_stale(&h->tiles[o], fabs(h->e[k]));
+    if (!h->is_site[k])
+        raise_bound(&h->tiles[s], fabs(h->e[k]));
+    list_unlink(h, k);
+    tsum_add(&h->tiles[o], -c);
+    h->tiles[o].count--;
+    list_link(h, s, k);
+    tsum_add(&h->tiles[s], c);
+    h->tiles[s].count++;
 }
 
 /* The step's tile moves, with the errors the samples had before this step: the new
@@ -735,20 +791,14 @@ static void flush_moves(vt_hierarchy *h)
         return;
     h->moves_pending = 0;
     make_stale(&h->tiles[s], 0);
-    for (j = 0; j < h->nmv; j++) {
-        uint32_t k = h->mv[j], o = h->pv[j];
-        int64_t c = qsq(h, h->e[k]);
-        if (h->tiles[o].argmax == k)
-            make_stale(&h->tiles[o], fabs(h->e[k]));
-        if (!h->is_site[k])
-            raise_bound(&h->tiles[s], fabs(h->e[k]));
-        list_unlink(h, o, k);
-        h->tiles[o].sum -= c;
-        h->tiles[o].count--;
-        list_link(h, s, k);
-        h->tiles[s].sum += c;
-        h->tiles[s].count++;
-    }
+    /* the new site's own sample first: it starts the new tile's list */
+    for (j = 0; j < h->nmv && h->mv[j] != h->site_sample[s]; j++)
+        ;
+    if (j < h->nmv)
+        move_sample(h, s, h->mv[j], h->pv[j]);
+    for (j = 0; j < h->nmv; j++)
+        if (h->mv[j] != h->site_sample[s])
+            move_sample(h, s, h->mv[j], h->pv[j]);
 }
 
 static void stream_prelude(void *ctx)
@@ -1569,9 +1619,9 @@ int vt_hierarchy_tiles(const vt_hierarchy *h, struct vt_tile *out, size_t cap, s
         out[i].site = (uint32_t)i;
         out[i].samples = t->count;
         uint32_t k;
-        out[i].rms = t->count ? sqrt((double)t->sum / h->scale / t->count) : 0.0;
+        out[i].rms = t->count ? sqrt((double)tsum(t) / h->scale / t->count) : 0.0;
         out[i].linf = 0.0;
-        for (k = t->head; k != NONE; k = h->next[k]) /* sites included */
+        for (k = h->site_sample[i]; k != NONE; k = h->next[k]) /* sites included */
             if (fabs(h->e[k]) > out[i].linf)
                 out[i].linf = fabs(h->e[k]);
     }
@@ -1657,13 +1707,26 @@ int vt_hierarchy_verify(vt_hierarchy *h)
     }
     for (i = 0; i < h->nsites; i++) {
         uint32_t best = scan_max(h, (uint32_t)i), am = h->tiles[i].argmax;
-        if (sums[i] != h->tiles[i].sum || counts[i] != h->tiles[i].count) {
+        if (sums[i] != tsum(&h->tiles[i]) || counts[i] != h->tiles[i].count) {
             set_err(h, "tile %zu: sum or count differs from a recomputation", i);
             goto out;
         }
-        if (am == STALE ? best != NONE && !(fabs(h->e[best]) <= (double)h->tiles[i].bound)
-                        : am != best) {
-            set_err(h, "tile %zu: %s maximum", i, am == STALE ? "unbounded" : "wrong");
+        { /* its list: from its site's sample, every member its own, back links right */
+            uint32_t q, prv = NONE, len = 0;
+            for (q = h->site_sample[i]; q != NONE && len <= h->tiles[i].count; q = h->next[q]) {
+                if (h->prev[q] != prv || h->own[q] != i)
+                    break;
+                prv = q, len++;
+            }
+            if (q != NONE || len != h->tiles[i].count) {
+                set_err(h, "tile %zu: sample list broken", i);
+                goto out;
+            }
+        }
+        if (is_stale(&h->tiles[i])
+                ? best != NONE && !(fabs(h->e[best]) <= (double)tbound(&h->tiles[i]))
+                : am != best) {
+            set_err(h, "tile %zu: %s maximum", i, is_stale(&h->tiles[i]) ? "unbounded" : "wrong");
             goto out;
         }
         for (k = 0; k < 2; k++) {
