@@ -218,8 +218,6 @@ static long elapsed_ns(const struct timespec *t0)
  * for long - another thread needed it (perhaps the caller, placed on this CPU for a
  * moment), and spinning on would only take its time.  Not a sign of a busy machine
  * by itself: only the caller's waits decide that (vt__pool_usable). */
-#define YIELD_BUSY_NS 50000L
-
 static int spin_turn(const struct timespec *t0, unsigned *turns)
 {
     if (*turns < SPIN_TURNS) {
