@@ -338,10 +338,6 @@ static void heap_fix(vt_hierarchy *h, int which, uint32_t s)
 {
     struct heap *hp = &h->hp[which];
     struct hent x;
-    /* a stale tile down to its site has no maximum left to bound (under the l2 rule
-     * such tiles were three fifths of the max-heap at the end of a zero-error run) */
-    if (is_stale(&h->tiles[s]) && h->tiles[s].count <= 1)
-        h->tiles[s].argmax = NONE;
     x.key = tile_key(h, which, s), x.s = s;
     if (!(x.key > 0))
         heap_remove(hp, s);
@@ -773,7 +769,10 @@ static void move_sample(vt_hierarchy *h, uint32_t s, uint32_t k, uint32_t o)
         raise_bound(&h->tiles[s], fabs(h->e[k]));
     list_unlink(h, k);
     tsum_add(&h->tiles[o], -c);
-    h->tiles[o].count--;
+    if (--h->tiles[o].count == 1) /* its site alone: no maximum left to bound (such stale
+                                     tiles were three fifths of the max-heap at the end
+                                     of a zero-error run under the l2 rule) */
+        h->tiles[o].argmax = NONE;
     list_link(h, s, k);
     tsum_add(&h->tiles[s], c);
     h->tiles[s].count++;
