@@ -163,16 +163,21 @@ int vt3__poly_clip(const struct vt_allocator *al, struct vt3__poly *p, const dou
     /* A vertex within rounding of the plane is taken to lie on it: where more than
      * three planes meet (every lattice cell's corner, every cospherical vertex) the
      * computed vertex is off the later planes by a few ulps, and splitting it would
-     * leave slivers and a tangle of tiny faces.  The tolerance is 2^-40 of the terms of
+     * leave slivers and a tangle of tiny faces.  The tolerance is 2^-46 of the terms of
      * n . x - k at that vertex (not of the whole frame: a cell with a far spike - a
      * nearly flat tetrahedron's circumcentre - must not blur the small features near
      * the frame's origin); this is construction, not a predicate (the Delaunay topology
-     * is exact). */
+     * is exact).  It was 2^-40: a Sibson cell bounded by the nearly parallel bisectors
+     * of a 2-unit cluster 70,000 units away lost linear precision by 0.15 at a scale of
+     * 65,535 (tests/fuzz/corpus/fuzz_mesh3/linear-precision-thin-cell, found by the CI
+     * fuzz run); at 2^-46 the error there is 4e-5, lattice cells keep their exact
+     * combinatorics (the tests), and queries cost the same (vt-bench delaunay3 --case
+     * sibson3: 2.359 vs 2.364 s, equal checksums). */
     for (i = 0; i < p->nv; i++) {
         const double *x = p->v + 3 * i;
         double t0 = n[0] * x[0], t1 = n[1] * x[1], t2 = n[2] * x[2];
         double d = (t0 + t1 + t2) - k;
-        if (fabs(d) <= 0x1p-40 * (fabs(t0) + fabs(t1) + fabs(t2) + fabs(k)))
+        if (fabs(d) <= 0x1p-46 * (fabs(t0) + fabs(t1) + fabs(t2) + fabs(k)))
             d = 0;
         p->d[i] = d;
         dmax = d > dmax ? d : dmax;

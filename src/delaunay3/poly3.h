@@ -7,7 +7,7 @@
  * (the neighbour site of a bisector face, VT_NO_SITE3 for hull and box faces).
  * Coordinates are doubles in a frame chosen by the caller (centred on the cell's site,
  * so that the bisector planes are exact).  Clipping classifies vertices by the sign of
- * n . x - k as computed, values within 2^-40 of the frame's scale counting as zero; a
+ * n . x - k as computed, values within 2^-46 of their terms counting as zero; a
  * vertex on the plane stays and no intersection is made there, so that vertices where
  * more than three planes meet are not split by rounding, and on lattices (where every
  * value is exact) cells come out with their exact combinatorics.  This is
