@@ -2,9 +2,12 @@
  * hierarchy.c - the selection pass of the Voronoi hierarchy (see hierarchy.h).
  *
  * State per sample: its value f, its current error e = f - Sibson(q), and its links
- * in the doubly linked list of its tile.  Per site: its value, its sample, and its
- * tile record (fixed-point sum of squared errors, sample count, the index of the
- * sample with the largest |error|, the list head).  Two indexed max-heaps order the
+ * in the doubly linked list of its tile.  Per site: its value, its sample, and the
+ * slot of its tile record (fixed-point sum of squared errors, sample count, the index
+ * of the sample with the largest |error|) while the tile holds more than its site.
+ * Tiles only lose samples to newer ones, so a tile down to its site stays so: its
+ * record (count 1, its site's squared error, no maximum) is implied and its slot goes
+ * back - most sites' late in a run (tile_free).  Two indexed max-heaps order the
  * tiles: heap 0 by the rule's squared-error key (mean for l2, sum for l2sum), heap 1
  * by max |error| (the linf rule and the global Einf).
  *
@@ -103,12 +106,13 @@ static inline void set_tbound(struct tile *t, float f)
  * most of the heaps' time late in a run). */
 struct hent {
     double key; /* the key the member is placed by */
-    uint32_t s; /* site id */
+    uint32_t s; /* site id (ties go to the smaller) */
+    uint32_t t; /* its tile record's slot (in the padding: still 16 bytes) */
 };
 
 struct heap {
     struct hent *a; /* [n] a[0] is the top */
-    uint32_t *pos;  /* [sites] position in a, NONE if absent */
+    uint32_t *pos;  /* [slots] position in a, NONE if absent */
     size_t n;
 };
 
@@ -161,9 +165,12 @@ struct vt_hierarchy {
 
     double *vals;          /* per site value */
     uint32_t *site_sample; /* per site sample */
+    uint32_t *slot;        /* per site: its tile record, NONE once its site is alone */
     struct tile *tiles;
     struct heap hp[2]; /* 0: mean squared error, 1: max |error| */
     size_t nsites, cap_sites;
+    size_t nslots, cap_slots; /* tile record slots in use or freed; their room */
+    uint32_t free_slot;       /* freed slots, chained through their count; NONE */
 
     uint32_t *aff; /* this step's affected tiles, then sort scratch (twice the room) */
     size_t naff, cap_aff;
@@ -225,6 +232,8 @@ static void release_work(vt_hierarchy *h)
     vt__free(al, h->next), h->next = NULL;
     vt__free(al, h->prev), h->prev = NULL;
     vt__free(al, h->tiles), h->tiles = NULL;
+    vt__free(al, h->slot), h->slot = NULL;
+    h->nslots = h->cap_slots = 0, h->free_slot = NONE;
     for (k = 0; k < 2; k++) {
         vt__free(al, h->hp[k].a), h->hp[k].a = NULL;
         vt__free(al, h->hp[k].pos), h->hp[k].pos = NULL;
@@ -275,9 +284,18 @@ static inline int64_t qsq(const vt_hierarchy *h, double e)
     return i + (x - (double)i >= 0.5);
 }
 
+/* The record of tile s, which holds more than its site (slot[s] != NONE). */
+static inline struct tile *tile_of(const vt_hierarchy *h, uint32_t s)
+{
+    return &h->tiles[h->slot[s]];
+}
+
 static double tile_key(const vt_hierarchy *h, int which, uint32_t s)
 {
-    const struct tile *t = &h->tiles[s];
+    const struct tile *t;
+    if (h->slot[s] == NONE) /* its site alone: nothing to select */
+        return 0.0;
+    t = tile_of(h, s);
     if (which == 0) {
         /* The tile's own site keeps its quantisation error (0 without quantisation):
          * it counts in the reported errors but not in the selection, which could not
@@ -302,7 +320,7 @@ static void heap_place(struct heap *hp, size_t i, struct hent x)
 {
     while (i > 0 && above(&x, &hp->a[(i - 1) / 2])) {
         hp->a[i] = hp->a[(i - 1) / 2];
-        hp->pos[hp->a[i].s] = (uint32_t)i;
+        hp->pos[hp->a[i].t] = (uint32_t)i;
         i = (i - 1) / 2;
     }
     for (;;) {
@@ -313,18 +331,18 @@ static void heap_place(struct heap *hp, size_t i, struct hent x)
         if (!above(&hp->a[m], &x))
             break;
         hp->a[i] = hp->a[m];
-        hp->pos[hp->a[i].s] = (uint32_t)i;
+        hp->pos[hp->a[i].t] = (uint32_t)i;
         i = m;
     }
     hp->a[i] = x;
-    hp->pos[x.s] = (uint32_t)i;
+    hp->pos[x.t] = (uint32_t)i;
 }
 
-/* Take s out of the heap (if there). */
-static void heap_remove(struct heap *hp, uint32_t s)
+/* Take the tile in slot t out of the heap (if there). */
+static void heap_remove(struct heap *hp, uint32_t t)
 {
-    uint32_t i = hp->pos[s];
-    hp->pos[s] = NONE;
+    uint32_t i = hp->pos[t];
+    hp->pos[t] = NONE;
     if (i != NONE && i != --hp->n)
         heap_place(hp, i, hp->a[hp->n]);
 }
@@ -338,11 +356,13 @@ static void heap_fix(vt_hierarchy *h, int which, uint32_t s)
 {
     struct heap *hp = &h->hp[which];
     struct hent x;
-    x.key = tile_key(h, which, s), x.s = s;
+    if (h->slot[s] == NONE) /* never a member */
+        return;
+    x.key = tile_key(h, which, s), x.s = s, x.t = h->slot[s];
     if (!(x.key > 0))
-        heap_remove(hp, s);
+        heap_remove(hp, x.t);
     else
-        heap_place(hp, hp->pos[s] == NONE ? hp->n++ : hp->pos[s], x);
+        heap_place(hp, hp->pos[x.t] == NONE ? hp->n++ : hp->pos[x.t], x);
 }
 
 /* Link sample k into tile s: its site's sample starts the list (an empty one), any
@@ -387,7 +407,7 @@ static uint32_t scan_max(const vt_hierarchy *h, uint32_t s)
 
 static void rescan_max(vt_hierarchy *h, uint32_t s)
 {
-    h->tiles[s].argmax = scan_max(h, s);
+    tile_of(h, s)->argmax = scan_max(h, s);
 }
 
 /* Raise a stale tile's bound to cover |error| v (a float rounded up: still a bound). */
@@ -409,7 +429,7 @@ static void make_stale(struct tile *t, double v)
 /* Tile s with its maximum known (rescanned and re-keyed in the max-heap if stale). */
 static void resolve(vt_hierarchy *h, uint32_t s)
 {
-    if (is_stale(&h->tiles[s])) {
+    if (h->slot[s] != NONE && is_stale(tile_of(h, s))) {
         rescan_max(h, s);
         heap_fix(h, 1, s);
     }
@@ -418,34 +438,87 @@ static void resolve(vt_hierarchy *h, uint32_t s)
 /* The tile of the largest non-site |error| (exact), NONE without tiles. */
 static uint32_t linf_top(vt_hierarchy *h)
 {
-    while (h->hp[1].n && is_stale(&h->tiles[h->hp[1].a[0].s]))
+    while (h->hp[1].n && is_stale(&h->tiles[h->hp[1].a[0].t]))
         resolve(h, h->hp[1].a[0].s);
     return h->hp[1].n ? h->hp[1].a[0].s : NONE;
 }
 
-static int grow_sites(vt_hierarchy *h, size_t need)
+/* Grow arrays arr[0..n) of element sizes size[] to room for `need` (by half at
+ * least), keeping one common capacity *cap: the smallest that every array reached. */
+static int grow_common(vt_hierarchy *h, void **const *arr, const size_t *size, size_t n,
+                       size_t *cap, size_t need)
 {
-    void **arr[] = { (void **)&h->vals,     (void **)&h->site_sample, (void **)&h->tiles,
-                     (void **)&h->hp[0].a,  (void **)&h->hp[0].pos,   (void **)&h->hp[1].a,
-                     (void **)&h->hp[1].pos };
-    const size_t size[] = { sizeof *h->vals,     sizeof *h->site_sample, sizeof *h->tiles,
-                            sizeof *h->hp[0].a,  sizeof *h->hp[0].pos,   sizeof *h->hp[1].a,
-                            sizeof *h->hp[1].pos };
-    size_t j, cap = SIZE_MAX;
+    size_t j, got = SIZE_MAX;
     int r = VT_OK;
-    if (need <= h->cap_sites)
+    if (need <= *cap)
         return VT_OK;
-    need = need < h->cap_sites + h->cap_sites / 2 ? h->cap_sites + h->cap_sites / 2 : need;
-    for (j = 0; j < sizeof arr / sizeof *arr; j++) {
-        size_t c = h->cap_sites;
+    need = need < *cap + *cap / 2 ? *cap + *cap / 2 : need;
+    for (j = 0; j < n; j++) {
+        size_t c = *cap;
         if (r == VT_OK)
             r = vt__grow(&h->al, arr[j], &c, need, size[j]);
-        if (c < cap)
-            cap = c;
+        if (c < got)
+            got = c;
     }
-    /* keep one common capacity: the smallest that every array reached */
-    h->cap_sites = cap;
+    *cap = got;
     return r;
+}
+
+/* Room for `need` sites, and for one more tile record than is in use. */
+static int grow_sites(vt_hierarchy *h, size_t need)
+{
+    void **arr[] = { (void **)&h->vals, (void **)&h->site_sample, (void **)&h->slot };
+    const size_t size[] = { sizeof *h->vals, sizeof *h->site_sample, sizeof *h->slot };
+    void **tarr[] = { (void **)&h->tiles, (void **)&h->hp[0].a, (void **)&h->hp[0].pos,
+                      (void **)&h->hp[1].a, (void **)&h->hp[1].pos };
+    const size_t tsize[] = { sizeof *h->tiles, sizeof *h->hp[0].a, sizeof *h->hp[0].pos,
+                             sizeof *h->hp[1].a, sizeof *h->hp[1].pos };
+    int r = grow_common(h, arr, size, 3, &h->cap_sites, need);
+    if (r == VT_OK && h->free_slot == NONE)
+        r = grow_common(h, tarr, tsize, 5, &h->cap_slots, h->nslots + 1);
+    return r;
+}
+
+/* A fresh tile record for site s (room: grow_sites). */
+static void tile_new(vt_hierarchy *h, uint32_t s)
+{
+    uint32_t t = h->free_slot;
+    if (t != NONE)
+        h->free_slot = h->tiles[t].count;
+    else
+        t = (uint32_t)h->nslots++;
+    h->slot[s] = t;
+    memset(&h->tiles[t], 0, sizeof h->tiles[t]);
+    h->tiles[t].argmax = NONE;
+    h->hp[0].pos[t] = h->hp[1].pos[t] = NONE;
+}
+
+/* Tile s is down to its site for good (tiles only lose samples, to newer tiles): its
+ * record is implied from now on (tile_view), and its slot - out of both heaps, its
+ * keys being 0 - is reused. */
+static void tile_free(vt_hierarchy *h, uint32_t s)
+{
+    uint32_t t = h->slot[s];
+    if (t == NONE || h->tiles[t].count != 1)
+        return;
+    h->tiles[t].count = h->free_slot;
+    h->free_slot = t;
+    h->slot[s] = NONE;
+}
+
+/* Tile s's record, also when it is implied (its site alone). */
+static struct tile tile_view(const vt_hierarchy *h, uint32_t s)
+{
+    struct tile t;
+    int64_t q;
+    if (h->slot[s] != NONE)
+        return *tile_of(h, s);
+    q = qsq(h, h->e[h->site_sample[s]]);
+    memset(&t, 0, sizeof t);
+    t.count = 1;
+    t.argmax = NONE;
+    tsum_add(&t, q);
+    return t;
 }
 
 /* Register a new site (already in dt with id s == h->nsites) for sample k. */
@@ -459,9 +532,7 @@ static int add_site(vt_hierarchy *h, uint32_t s, uint32_t k)
     h->vals[s] = h->quant > 0 ? h->quant * nearbyint(fz(h, k) / h->quant) : fz(h, k);
     h->site_sample[s] = k;
     h->is_site[k] = 1;
-    memset(&h->tiles[s], 0, sizeof h->tiles[s]);
-    h->tiles[s].argmax = NONE;
-    h->hp[0].pos[s] = h->hp[1].pos[s] = NONE;
+    tile_new(h, s);
     h->nsites = (size_t)s + 1;
     return VT_OK;
 }
@@ -484,7 +555,7 @@ static void release_scratch(vt_hierarchy *h)
     vt__release(&h->al, h->qxy, 2 * keep * sizeof *h->qxy, 2 * h->cap_q * sizeof *h->qxy);
     for (k = 0; k < 2; k++)
         vt__release(&h->al, h->hp[k].a, h->hp[k].n * sizeof *h->hp[k].a,
-                    h->cap_sites * sizeof *h->hp[k].a);
+                    h->cap_slots * sizeof *h->hp[k].a);
     vt__samples_release_scratch(h->S, keep);
     h->hw = 0;
 }
@@ -530,7 +601,7 @@ static double global_linf_const(const vt_hierarchy *h)
         return h->trim_linf;
     if (hp->n == 0)
         return best;
-    if (!is_stale(&h->tiles[hp->a[0].s])) /* the usual case */
+    if (!is_stale(&h->tiles[hp->a[0].t])) /* the usual case */
         return hp->a[0].key > best ? hp->a[0].key : best;
     stack = vt__alloc((struct vt_allocator *)&h->al, hp->n * sizeof *stack);
     if (!stack) { /* no memory for the search: every non-site error, directly */
@@ -544,9 +615,10 @@ static double global_linf_const(const vt_hierarchy *h)
     while (n) {
         size_t i = stack[--n];
         uint32_t s = hp->a[i].s, k;
+        const struct tile *t = &h->tiles[hp->a[i].t];
         if (hp->a[i].key <= best)
             continue;
-        k = is_stale(&h->tiles[s]) ? scan_max(h, s) : h->tiles[s].argmax;
+        k = is_stale(t) ? scan_max(h, s) : t->argmax;
         if (k != NONE && fabs(h->e[k]) > best)
             best = fabs(h->e[k]);
         if (2 * i + 1 < hp->n)
@@ -727,8 +799,8 @@ static void first_value(vt_hierarchy *h, uint32_t k, double a)
     h->e[k] = fz(h, k) - a;
     if (!h->is_site[k]) /* a site's own sample starts its list, empty from the start */
         list_link(h, o, k);
-    h->tiles[o].count++;
-    tsum_add(&h->tiles[o], qsq(h, h->e[k]));
+    tile_of(h, o)->count++;
+    tsum_add(tile_of(h, o), qsq(h, h->e[k]));
     h->total += qsq(h, h->e[k]);
 }
 
@@ -738,7 +810,7 @@ static void first_value(vt_hierarchy *h, uint32_t k, double a)
 static void new_value(vt_hierarchy *h, uint32_t k, double a)
 {
     uint32_t o = h->own[k];
-    struct tile *t = &h->tiles[o];
+    struct tile *t = tile_of(h, o);
     double en = fz(h, k) - a, v = fabs(en);
     int64_t d = qsq(h, en) - qsq(h, h->e[k]);
     affect(h, o);
@@ -763,19 +835,19 @@ static void new_value(vt_hierarchy *h, uint32_t k, double a)
 static void move_sample(vt_hierarchy *h, uint32_t s, uint32_t k, uint32_t o)
 {
     int64_t c = qsq(h, h->e[k]);
-    if (h->tiles[o].argmax == k)
-        make_stale(&h->tiles[o], fabs(h->e[k]));
+    struct tile *to = tile_of(h, o), *ts = tile_of(h, s);
+    if (to->argmax == k)
+        make_stale(to, fabs(h->e[k]));
     if (!h->is_site[k])
-        raise_bound(&h->tiles[s], fabs(h->e[k]));
+        raise_bound(ts, fabs(h->e[k]));
     list_unlink(h, k);
-    tsum_add(&h->tiles[o], -c);
-    if (--h->tiles[o].count == 1) /* its site alone: no maximum left to bound (such stale
-                                     tiles were three fifths of the max-heap at the end
-                                     of a zero-error run under the l2 rule) */
-        h->tiles[o].argmax = NONE;
+    tsum_add(to, -c);
+    if (--to->count == 1) /* its site alone: no maximum left to bound (tile_free at the
+                             end of the step) */
+        to->argmax = NONE;
     list_link(h, s, k);
-    tsum_add(&h->tiles[s], c);
-    h->tiles[s].count++;
+    tsum_add(ts, c);
+    ts->count++;
 }
 
 /* The step's tile moves, with the errors the samples had before this step: the new
@@ -789,7 +861,7 @@ static void flush_moves(vt_hierarchy *h)
     if (!h->moves_pending)
         return;
     h->moves_pending = 0;
-    make_stale(&h->tiles[s], 0);
+    make_stale(tile_of(h, s), 0);
     /* the new site's own sample first: it starts the new tile's list */
     for (j = 0; j < h->nmv && h->mv[j] != h->site_sample[s]; j++)
         ;
@@ -1026,6 +1098,7 @@ static int init_common(vt_hierarchy *h)
         rescan_max(h, (uint32_t)i);
         heap_fix(h, 0, (uint32_t)i);
         heap_fix(h, 1, (uint32_t)i);
+        tile_free(h, (uint32_t)i);
     }
     r = levels_upto(h);
 out:
@@ -1091,6 +1164,7 @@ static int new_handle(const struct vt_hierarchy_params *params, const struct vt_
         return VT_E_NOMEM;
     memset(h, 0, sizeof *h);
     h->al = al;
+    h->free_slot = NONE;
     h->prm = *params;
     if (params->nlevels) {
         h->want = vt__alloc(&al, params->nlevels * sizeof *h->want);
@@ -1406,9 +1480,9 @@ static int step(vt_hierarchy *h, int *committed)
     if (m == NONE)
         return VT_E_NOT_FOUND;
     resolve(h, m);
-    if (tile_key(h, 1, m) == 0.0 || h->tiles[m].argmax == NONE)
+    if (tile_key(h, 1, m) == 0.0 || tile_of(h, m)->argmax == NONE)
         return VT_E_NOT_FOUND; /* every error is zero */
-    p = h->tiles[m].argmax;
+    p = tile_of(h, m)->argmax;
     position(h, p, &x, &y);
     /* everything that can fail before the triangulation changes, fails here */
     if ((r = grow_sites(h, h->nsites + 1)) != VT_OK)
@@ -1450,6 +1524,7 @@ static int step(vt_hierarchy *h, int *committed)
     for (j = 0; j < h->naff; j++) {
         heap_fix(h, 0, h->aff[j]);
         heap_fix(h, 1, h->aff[j]);
+        tile_free(h, h->aff[j]);
     }
     if (h->nsites % RELEASE_PERIOD == 0)
         release_scratch(h);
@@ -1614,11 +1689,11 @@ int vt_hierarchy_tiles(const vt_hierarchy *h, struct vt_tile *out, size_t cap, s
     if (cap < h->nsites)
         return VT_E_DST_TOO_SMALL;
     for (i = 0; i < h->nsites; i++) {
-        const struct tile *t = &h->tiles[i];
-        out[i].site = (uint32_t)i;
-        out[i].samples = t->count;
+        const struct tile t = tile_view(h, (uint32_t)i);
         uint32_t k;
-        out[i].rms = t->count ? sqrt((double)tsum(t) / h->scale / t->count) : 0.0;
+        out[i].site = (uint32_t)i;
+        out[i].samples = t.count;
+        out[i].rms = t.count ? sqrt((double)tsum(&t) / h->scale / t.count) : 0.0;
         out[i].linf = 0.0;
         for (k = h->site_sample[i]; k != NONE; k = h->next[k]) /* sites included */
             if (fabs(h->e[k]) > out[i].linf)
@@ -1705,35 +1780,41 @@ int vt_hierarchy_verify(vt_hierarchy *h)
         goto out;
     }
     for (i = 0; i < h->nsites; i++) {
-        uint32_t best = scan_max(h, (uint32_t)i), am = h->tiles[i].argmax;
-        if (sums[i] != tsum(&h->tiles[i]) || counts[i] != h->tiles[i].count) {
+        const struct tile tv = tile_view(h, (uint32_t)i);
+        uint32_t best = scan_max(h, (uint32_t)i), am = tv.argmax, t = h->slot[i];
+        if (sums[i] != tsum(&tv) || counts[i] != tv.count) {
             set_err(h, "tile %zu: sum or count differs from a recomputation", i);
+            goto out;
+        }
+        if (t == NONE ? counts[i] != 1 : t >= h->nslots || counts[i] < 2) {
+            set_err(h, "tile %zu: %s", i,
+                    t == NONE ? "no record, but more than its site"
+                              : "a record, for its site alone");
             goto out;
         }
         { /* its list: from its site's sample, every member its own, back links right */
             uint32_t q, prv = NONE, len = 0;
-            for (q = h->site_sample[i]; q != NONE && len <= h->tiles[i].count; q = h->next[q]) {
+            for (q = h->site_sample[i]; q != NONE && len <= tv.count; q = h->next[q]) {
                 if (h->prev[q] != prv || h->own[q] != i)
                     break;
                 prv = q, len++;
             }
-            if (q != NONE || len != h->tiles[i].count) {
+            if (q != NONE || len != tv.count) {
                 set_err(h, "tile %zu: sample list broken", i);
                 goto out;
             }
         }
-        if (is_stale(&h->tiles[i])
-                ? best != NONE && !(fabs(h->e[best]) <= (double)tbound(&h->tiles[i]))
-                : am != best) {
-            set_err(h, "tile %zu: %s maximum", i, is_stale(&h->tiles[i]) ? "unbounded" : "wrong");
+        if (is_stale(&tv) ? best != NONE && !(fabs(h->e[best]) <= (double)tbound(&tv))
+                          : am != best) {
+            set_err(h, "tile %zu: %s maximum", i, is_stale(&tv) ? "unbounded" : "wrong");
             goto out;
         }
-        for (k = 0; k < 2; k++) {
+        for (k = 0; k < 2 && t != NONE; k++) {
             double key = tile_key(h, (int)k, (uint32_t)i);
             const struct heap *hp = &h->hp[k];
-            if (key > 0 ? hp->pos[i] == NONE || hp->pos[i] >= hp->n || hp->a[hp->pos[i]].s != i ||
-                              hp->a[hp->pos[i]].key != key
-                        : hp->pos[i] != NONE) {
+            if (key > 0 ? hp->pos[t] == NONE || hp->pos[t] >= hp->n || hp->a[hp->pos[t]].s != i ||
+                              hp->a[hp->pos[t]].t != t || hp->a[hp->pos[t]].key != key
+                        : hp->pos[t] != NONE) {
                 set_err(h, "tile %zu: %s key out of date or membership wrong", i,
                         k ? "max-heap" : "l2 heap");
                 goto out;
@@ -1759,9 +1840,30 @@ int vt_hierarchy_verify(vt_hierarchy *h)
             goto out;
         }
     }
+    { /* every slot either one tile's or freed, once */
+        uint8_t *seen = vt__alloc(&h->al, h->nslots + 1);
+        uint32_t t;
+        size_t nseen = 0;
+        if (!seen) {
+            r = VT_E_NOMEM;
+            goto out;
+        }
+        memset(seen, 0, h->nslots + 1);
+        for (i = 0; i < h->nsites; i++)
+            if ((t = h->slot[i]) != NONE && !seen[t])
+                seen[t] = 1, nseen++;
+        for (t = h->free_slot; t != NONE && t < h->nslots && !seen[t]; t = h->tiles[t].count)
+            seen[t] = 1, nseen++;
+        vt__free(&h->al, seen);
+        if (t != NONE || nseen != h->nslots) {
+            set_err(h, "tile record slots: shared, lost or a broken free list");
+            goto out;
+        }
+    }
     for (k = 0; k < 2; k++)
         for (i = 0; i < h->hp[k].n; i++)
-            if (h->hp[k].a[i].key != tile_key(h, (int)k, h->hp[k].a[i].s) ||
+            if (h->hp[k].a[i].t != h->slot[h->hp[k].a[i].s] ||
+                h->hp[k].a[i].key != tile_key(h, (int)k, h->hp[k].a[i].s) ||
                 (i > 0 && above(&h->hp[k].a[i], &h->hp[k].a[(i - 1) / 2]))) {
                 set_err(h, "heap %zu out of order or with a stale key", k);
                 goto out;
