@@ -38,9 +38,9 @@ struct vt_samples {
     size_t gw, gh;
     uint32_t *bstart, *bidx;
     uint32_t *owner;
-    uint8_t *cls;          /* CLS_* per sample */
-    uint32_t *mark, epoch; /* per sample: the update (bits 2..) that owner-checked (bit 0)
-                              or reported (bit 1) it: one word for both, 4 B less */
+    uint8_t *cls;   /* CLS_* per sample */
+    uint16_t *mark; /* per sample: the update (bits 2..15, modulo MARK_EPOCHS) that */
+    uint32_t epoch; /* owner-checked (bit 0) or reported (bit 1) it */
     uint32_t *changed, *moved, *prev;
     size_t nchanged, nmoved, cap_changed, cap_moved, cap_prev;
     uint32_t *sortbuf; /* radix-sort scratch for `changed` */
@@ -383,9 +383,11 @@ static int push(const struct vt_allocator *al, uint32_t **arr, size_t *n, size_t
     return VT_OK;
 }
 
+/* 14 bits of epoch in a 2-byte mark: the marks are cleared once every 16383 updates
+ * (one pass over 2 bytes per sample), 2 bytes per sample less than a 4-byte one. */
 #define MARK_SEEN 1u
 #define MARK_REP 2u
-#define MARK_EPOCHS (1u << 30)
+#define MARK_EPOCHS (1u << 14)
 
 /* Flag f of sample k set in this update? */
 static inline int marked(const vt_samples *S, uint32_t k, uint32_t f)
@@ -396,7 +398,7 @@ static inline int marked(const vt_samples *S, uint32_t k, uint32_t f)
 static inline void set_mark(vt_samples *S, uint32_t k, uint32_t f)
 {
     uint32_t m = S->mark[k];
-    S->mark[k] = ((m >> 2) == S->epoch ? m : S->epoch << 2) | f;
+    S->mark[k] = (uint16_t)(((m >> 2) == S->epoch ? m : S->epoch << 2) | f);
 }
 
 /* Report sample k as changed (once per update). */

@@ -394,6 +394,7 @@ static void to_zero(const char *name, uint32_t w, uint32_t hh, unsigned threads,
         r = vt_hierarchy_verify(h);
         CHECK(r == VT_OK, "%s: final state: %s", name, vt_hierarchy_errmsg(h));
         check_global_errors(name, h, 0);
+        printf("%s: zero error with %zu sites\n", name, info.tiles);
     }
     vt_hierarchy_destroy(h);
     free(z);
@@ -598,6 +599,8 @@ int main(void)
     grid_case("grid-quant-linf-to-end", 16, 12, 0.0, VT_SELECT_LINF, 1000, 10, 0.7);
     to_zero("to-zero-120x120-1-thread", 120, 120, 1, 21);
     to_zero("to-zero-97x61-2-threads", 97, 61, 2, 22);
+    /* more than 16383 updates: the sample set's 14-bit marks wrap (samples.c) */
+    to_zero("to-zero-150x125-2-threads", 150, 125, 2, 23);
     busy_machine();
     /* anisotropic grids (geographic spacing in true proportions): sample (c, r) at
      * lattice (c*sx, r*sy) */
