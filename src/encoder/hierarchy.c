@@ -171,6 +171,7 @@ struct vt_hierarchy {
     size_t nsites, cap_sites;
     size_t nslots, cap_slots; /* tile record slots in use or freed; their room */
     uint32_t free_slot;       /* freed slots, chained through their count; NONE */
+    size_t nfree;             /* how many */
 
     uint32_t *aff; /* this step's affected tiles, then sort scratch (twice the room) */
     size_t naff, cap_aff;
@@ -233,7 +234,7 @@ static void release_work(vt_hierarchy *h)
     vt__free(al, h->prev), h->prev = NULL;
     vt__free(al, h->tiles), h->tiles = NULL;
     vt__free(al, h->slot), h->slot = NULL;
-    h->nslots = h->cap_slots = 0, h->free_slot = NONE;
+    h->nslots = h->cap_slots = h->nfree = 0, h->free_slot = NONE;
     for (k = 0; k < 2; k++) {
         vt__free(al, h->hp[k].a), h->hp[k].a = NULL;
         vt__free(al, h->hp[k].pos), h->hp[k].pos = NULL;
@@ -484,7 +485,7 @@ static void tile_new(vt_hierarchy *h, uint32_t s)
 {
     uint32_t t = h->free_slot;
     if (t != NONE)
-        h->free_slot = h->tiles[t].count;
+        h->free_slot = h->tiles[t].count, h->nfree--;
     else
         t = (uint32_t)h->nslots++;
     h->slot[s] = t;
@@ -503,7 +504,42 @@ static void tile_free(vt_hierarchy *h, uint32_t s)
         return;
     h->tiles[t].count = h->free_slot;
     h->free_slot = t;
+    h->nfree++;
     h->slot[s] = NONE;
+}
+
+/* The live tile records into slots [0, live), the pages past them given back: freed
+ * slots would otherwise keep the high-water mark (Crater Lake to zero error: 38k
+ * records at most, 20k at the end).  Slot numbers decide nothing - heap ties go by
+ * site id - so this changes no result. */
+static void compact_slots(vt_hierarchy *h)
+{
+    size_t live = h->nslots - h->nfree, s;
+    uint32_t t, next, holes = NONE;
+    int k;
+    if (h->nfree < h->nslots / 4) /* not worth a pass over the sites yet */
+        return;
+    for (t = h->free_slot; t != NONE; t = next) { /* the holes below live */
+        next = h->tiles[t].count;
+        if (t < live)
+            h->tiles[t].count = holes, holes = t;
+    }
+    for (s = 0; s < h->nsites; s++) {
+        uint32_t u = h->slot[s];
+        if (u == NONE || u < live)
+            continue;
+        t = holes, holes = h->tiles[t].count; /* as many holes as records above live */
+        h->tiles[t] = h->tiles[u];
+        for (k = 0; k < 2; k++)
+            if ((h->hp[k].pos[t] = h->hp[k].pos[u]) != NONE)
+                h->hp[k].a[h->hp[k].pos[t]].t = t;
+        h->slot[s] = t;
+    }
+    h->nslots = live, h->free_slot = NONE, h->nfree = 0;
+    vt__release(&h->al, h->tiles, live * sizeof *h->tiles, h->cap_slots * sizeof *h->tiles);
+    for (k = 0; k < 2; k++)
+        vt__release(&h->al, h->hp[k].pos, live * sizeof *h->hp[k].pos,
+                    h->cap_slots * sizeof *h->hp[k].pos);
 }
 
 /* Tile s's record, also when it is implied (its site alone). */
@@ -557,6 +593,7 @@ static void release_scratch(vt_hierarchy *h)
         vt__release(&h->al, h->hp[k].a, h->hp[k].n * sizeof *h->hp[k].a,
                     h->cap_slots * sizeof *h->hp[k].a);
     vt__samples_release_scratch(h->S, keep);
+    compact_slots(h);
     h->hw = 0;
 }
 
@@ -1843,7 +1880,7 @@ int vt_hierarchy_verify(vt_hierarchy *h)
     { /* every slot either one tile's or freed, once */
         uint8_t *seen = vt__alloc(&h->al, h->nslots + 1);
         uint32_t t;
-        size_t nseen = 0;
+        size_t nseen = 0, nfree = 0;
         if (!seen) {
             r = VT_E_NOMEM;
             goto out;
@@ -1853,9 +1890,9 @@ int vt_hierarchy_verify(vt_hierarchy *h)
             if ((t = h->slot[i]) != NONE && !seen[t])
                 seen[t] = 1, nseen++;
         for (t = h->free_slot; t != NONE && t < h->nslots && !seen[t]; t = h->tiles[t].count)
-            seen[t] = 1, nseen++;
+            seen[t] = 1, nseen++, nfree++;
         vt__free(&h->al, seen);
-        if (t != NONE || nseen != h->nslots) {
+        if (t != NONE || nseen != h->nslots || nfree != h->nfree) {
             set_err(h, "tile record slots: shared, lost or a broken free list");
             goto out;
         }
