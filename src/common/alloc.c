@@ -26,9 +26,8 @@ static void *default_alloc(void *opaque, size_t size)
  * the hierarchy freed a 0.6 MB temporary of its creation and, later, the feed's 1.2 MB.
  * So a large block is first shrunk to nothing (glibc remaps it to one page): the chunk
  * then freed is small and leaves the threshold alone. */
-static void default_free(void *opaque, void *ptr)
+void vt__free_block(void *ptr)
 {
-    (void)opaque;
 #if defined(__GLIBC__)
     if (ptr && malloc_usable_size(ptr) >= ((size_t)128 << 10)) {
         void *small = realloc(ptr, 1);
@@ -37,6 +36,12 @@ static void default_free(void *opaque, void *ptr)
     }
 #endif
     free(ptr);
+}
+
+static void default_free(void *opaque, void *ptr)
+{
+    (void)opaque;
+    vt__free_block(ptr);
 }
 
 static void *default_realloc(void *opaque, void *ptr, size_t size)

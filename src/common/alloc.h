@@ -9,6 +9,9 @@
 void vt__allocator_init(struct vt_allocator *dst, const struct vt_allocator *src);
 void *vt__alloc(const struct vt_allocator *al, size_t size);
 void vt__free(const struct vt_allocator *al, void *ptr);
+/* free() of a malloc'ed block that leaves glibc's mmap threshold alone (see
+ * default_free in alloc.c): for the io module's arrays, which the caller frees. */
+void vt__free_block(void *ptr);
 /* Grow an array to hold at least `need` elements of `elem` bytes.  *cap is updated;
  * the contents are preserved.  Returns VT_OK or VT_E_NOMEM (the old block stays valid).
  * Growth is by 1.5x so repeated single insertions stay amortised O(1) without the

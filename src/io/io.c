@@ -5,6 +5,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "voroterra/io.h"
 #include "voroterra/delaunay.h"
+#include "common/alloc.h"
 #include "io/io_internal.h"
 
 #include <ctype.h>
@@ -221,7 +222,7 @@ int vt_io_read_f32(const char *path, uint32_t w, uint32_t h, struct vt_grid *g, 
 void vt_io_grid_free(struct vt_grid *g)
 {
     if (g) {
-        free(g->z);
+        vt__free_block(g->z); /* a large free() would raise glibc's mmap threshold */
         g->z = NULL;
     }
 }
@@ -294,10 +295,10 @@ static int read_points(const char *path, struct vt_points *p, int ncol, char *er
             break;
         s = eol + 1;
     }
-    free(data);
+    vt__free_block(data);
     return VT_OK;
 fail:
-    free(data);
+    vt__free_block(data);
     vt_io_points_free(p);
     return st;
 }
@@ -316,7 +317,7 @@ void vt_io_points_free(struct vt_points *p)
 {
     if (!p)
         return;
-    free(p->x), free(p->y), free(p->z), free(p->v);
+    vt__free_block(p->x), vt__free_block(p->y), vt__free_block(p->z), vt__free_block(p->v);
     p->x = p->y = p->z = p->v = NULL;
     p->n = 0;
 }

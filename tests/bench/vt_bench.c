@@ -456,8 +456,10 @@ static int bench_sibson(int argc, char **argv)
  *                 without its libraries (and with its fixed mmap threshold)
  *   westus-100    ../shared/data/westus (1024 x 1024) to 1:100 (10486 tiles)
  *   scale-K       a data-gen fBm grid of 2^K samples (K = 16..22) to 1:100
- * Timed: creation (L0, initial evaluation) plus the run.  The reported "extra" is
- * the final E2 in percent; "count" the number of tiles. */
+ * Timed: creation (L0, initial evaluation) plus the run.  The input grid is freed
+ * once the hierarchy holds its own copy, as `voroterra compress` frees it: the peak is
+ * the encoder's, not the encoder's plus a second copy the caller no longer needs.  The
+ * reported "extra" is the final E2 in percent; "count" the number of tiles. */
 static int encode_child(const char *name, const char *datadir)
 {
     struct vt_grid g;
@@ -503,6 +505,7 @@ static int encode_child(const char *name, const char *datadir)
     }
     t0 = vt_bench_now();
     r = vt_hierarchy_create_grid(g.z, g.w, g.h, &prm, NULL, &h);
+    vt_io_grid_free(&g); /* (the scale cases' malloc'ed grid too) */
     if (r == VT_OK)
         r = vt_hierarchy_run(h, NULL, NULL);
     if (r == VT_OK && !strcmp(name, "crater-stream")) {
@@ -518,7 +521,6 @@ static int encode_child(const char *name, const char *datadir)
     getrusage(RUSAGE_SELF, &ru);
     printf("%.9f %ld %.17g %.17g %d\n", t1 - t0, ru.ru_maxrss, info.l2_pct, (double)info.tiles, r);
     vt_hierarchy_destroy(h);
-    vt_io_grid_free(&g);
     return 0;
 }
 
