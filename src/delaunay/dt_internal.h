@@ -174,6 +174,15 @@ static inline int32_t vt__walk(const struct vt_delaunay *dt, int32_t t, vt__side
     }
 }
 
+/*
+ * A box that contains tile(v) - the Voronoi cell of site v within the hull of the
+ * sites - in lattice units, rounded outward: box = { xmin, ymin, xmax, ymax }, each
+ * within [INT32_MIN, INT32_MAX] (clamped).  O(degree of v), no allocation.  For
+ * scans of the samples a site owns (voronoi.c says why it is a superset).  v must be
+ * in the 2-D triangulation.
+ */
+void vt__tile_box(const struct vt_delaunay *dt, uint32_t v, int64_t box[4]);
+
 /* Grow the cavity scratch to hold `n` triangles and n + 2 boundary edges. */
 int vt__cavity_reserve(const struct vt_allocator *al, struct vt__cavity *cv, size_t n);
 void vt__cavity_free(const struct vt_allocator *al, struct vt__cavity *cv);

@@ -1,8 +1,9 @@
 /*
  * hierarchy.c - the selection pass of the Voronoi hierarchy (see hierarchy.h).
  *
- * State per sample: its value f, its current error e = f - Sibson(q), and its links
- * in the doubly linked list of its tile.  Per site: its value, its sample, and the
+ * State per sample: its value f, its current error e = f - Sibson(q), and (scattered
+ * samples) its links in the doubly linked list of its tile; a grid tile's samples are
+ * found in the box of its Voronoi tile instead (titer).  Per site: its value, its sample, and the
  * slot of its tile record (fixed-point sum of squared errors, sample count, the index
  * of the sample with the largest |error|) while the tile holds more than its site.
  * Tiles only lose samples to newer ones, so a tile down to its site stays so: its
@@ -36,6 +37,7 @@
 #include "common/alloc.h"
 #include "common/annotate.h"
 #include "common/sort.h"
+#include "delaunay/dt_internal.h"
 #include "encoder/feed.h"
 #include "encoder/pool.h"
 #include "interp/nn_raster.h"
@@ -367,10 +369,12 @@ static void heap_fix(vt_hierarchy *h, int which, uint32_t s)
 }
 
 /* Link sample k into tile s: its site's sample starts the list (an empty one), any
- * other comes right after it. */
+ * other comes right after it.  (Scattered samples only: see titer.) */
 static void list_link(vt_hierarchy *h, uint32_t s, uint32_t k)
 {
     uint32_t a = h->site_sample[s];
+    if (!h->next)
+        return;
     if (k == a) {
         h->prev[k] = h->next[k] = NONE;
         return;
@@ -385,9 +389,65 @@ static void list_link(vt_hierarchy *h, uint32_t s, uint32_t k)
 /* Unlink sample k, not its tile's site's (which always has a predecessor). */
 static void list_unlink(vt_hierarchy *h, uint32_t k)
 {
+    if (!h->next)
+        return;
     h->next[h->prev[k]] = h->next[k];
     if (h->next[k] != NONE)
         h->prev[h->next[k]] = h->prev[k];
+}
+
+/* The samples of tile s, in no particular order (what is asked of them - a maximum
+ * with ties to the smallest index, a count - does not depend on it).  Scattered
+ * samples: the tile's list.  Grids keep no lists (8 bytes per sample less, and no
+ * list work per move): the tile's samples are those of the grid box that holds its
+ * Voronoi tile (vt__tile_box; about 2-3 times the tile's size) that it owns.  The
+ * owners are current between steps, when tiles are scanned. */
+struct titer {
+    uint32_t s, k;    /* the tile, the current sample */
+    uint32_t end, r1; /* grids: the last sample of the current row, the last row */
+    uint32_t span;    /* grids: columns per row - 1 */
+};
+
+static inline uint32_t titer_next(const vt_hierarchy *h, struct titer *it)
+{
+    if (h->next)
+        return it->k = h->next[it->k];
+    for (;;) {
+        if (it->k++ == it->end) {
+            if (it->end / h->w >= it->r1)
+                return it->k = NONE;
+            it->k += h->w - 1 - it->span;
+            it->end += h->w;
+        }
+        if (h->own[it->k] == it->s)
+            return it->k;
+    }
+}
+
+/* floor(a / b), b > 0 */
+static inline int64_t fdiv(int64_t a, int64_t b)
+{
+    return a >= 0 ? a / b : -((-a + b - 1) / b);
+}
+
+static inline uint32_t titer_first(const vt_hierarchy *h, uint32_t s, struct titer *it)
+{
+    int64_t box[4], c0, c1, r0, r1;
+    it->s = s, it->end = it->r1 = it->span = 0;
+    if (h->next)
+        return it->k = h->site_sample[s];
+    vt__tile_box(h->dt, s, box);
+    /* the lattice columns c*sx in [box[0], box[2]], rows r*sy in [box[1], box[3]] */
+    c0 = -fdiv(-box[0], h->sx), c1 = fdiv(box[2], h->sx);
+    r0 = -fdiv(-box[1], h->sy), r1 = fdiv(box[3], h->sy);
+    c0 = c0 < 0 ? 0 : c0, r0 = r0 < 0 ? 0 : r0;
+    c1 = c1 > (int64_t)h->w - 1 ? (int64_t)h->w - 1 : c1;
+    r1 = r1 > (int64_t)h->h - 1 ? (int64_t)h->h - 1 : r1;
+    /* (never empty: the site's own sample is in it) */
+    it->span = (uint32_t)(c1 - c0), it->r1 = (uint32_t)r1;
+    it->k = (uint32_t)(r0 * h->w + c0);
+    it->end = it->k + it->span;
+    return h->own[it->k] == s ? it->k : titer_next(h, it);
 }
 
 /* The non-site sample of tile s with the largest |error|, ties to the smallest
@@ -396,7 +456,8 @@ static uint32_t scan_max(const vt_hierarchy *h, uint32_t s)
 {
     uint32_t k, best = NONE;
     double bv = -1;
-    for (k = h->site_sample[s]; k != NONE; k = h->next[k]) {
+    struct titer it;
+    for (k = titer_first(h, s, &it); k != NONE; k = titer_next(h, &it)) {
         double v = fabs(h->e[k]);
         if (h->is_site[k])
             continue; /* a site's (quantisation) error cannot be refined away */
@@ -1157,9 +1218,13 @@ static int alloc_arrays(vt_hierarchy *h, size_t n)
     h->is_site = vt__alloc(&h->al, n + 1);
     if (h->is_site)
         memset(h->is_site, 0, n + 1);
-    h->next = vt__alloc(&h->al, (n + 1) * sizeof *h->next);
-    h->prev = vt__alloc(&h->al, (n + 1) * sizeof *h->prev);
-    if (!((h->f || h->fg) && h->valid && h->e && h->is_site && h->next && h->prev))
+    if (!h->grid) { /* tile lists (grids scan boxes instead: titer) */
+        h->next = vt__alloc(&h->al, (n + 1) * sizeof *h->next);
+        h->prev = vt__alloc(&h->al, (n + 1) * sizeof *h->prev);
+        if (!h->next || !h->prev)
+            return VT_E_NOMEM;
+    }
+    if (!((h->f || h->fg) && h->valid && h->e && h->is_site))
         return VT_E_NOMEM;
     if (h->fg)
         vt__prefault(&h->al, h->fg, (n + 1) * sizeof *h->fg);
@@ -1167,10 +1232,12 @@ static int alloc_arrays(vt_hierarchy *h, size_t n)
         vt__prefault(&h->al, h->f, (n + 1) * sizeof *h->f);
     vt__prefault(&h->al, h->e, (n + 1) * sizeof *h->e);
     vt__prefault(&h->al, h->valid, n + 1);
-    vt__prefault(&h->al, h->next, (n + 1) * sizeof *h->next);
-    vt__prefault(&h->al, h->prev, (n + 1) * sizeof *h->prev);
-    for (k = 0; k <= n; k++)
-        h->next[k] = h->prev[k] = NONE;
+    if (h->next) {
+        vt__prefault(&h->al, h->next, (n + 1) * sizeof *h->next);
+        vt__prefault(&h->al, h->prev, (n + 1) * sizeof *h->prev);
+        for (k = 0; k <= n; k++)
+            h->next[k] = h->prev[k] = NONE;
+    }
     return VT_OK;
 }
 
@@ -1727,13 +1794,14 @@ int vt_hierarchy_tiles(const vt_hierarchy *h, struct vt_tile *out, size_t cap, s
         return VT_E_DST_TOO_SMALL;
     for (i = 0; i < h->nsites; i++) {
         const struct tile t = tile_view(h, (uint32_t)i);
+        struct titer it;
         uint32_t k;
         out[i].site = (uint32_t)i;
         out[i].samples = t.count;
         out[i].rms = t.count ? sqrt((double)tsum(&t) / h->scale / t.count) : 0.0;
         out[i].linf = 0.0;
-        for (k = h->site_sample[i]; k != NONE; k = h->next[k]) /* sites included */
-            if (fabs(h->e[k]) > out[i].linf)
+        for (k = titer_first(h, (uint32_t)i, &it); k != NONE; k = titer_next(h, &it))
+            if (fabs(h->e[k]) > out[i].linf) /* sites included */
                 out[i].linf = fabs(h->e[k]);
     }
     return VT_OK;
@@ -1829,15 +1897,19 @@ int vt_hierarchy_verify(vt_hierarchy *h)
                               : "a record, for its site alone");
             goto out;
         }
-        { /* its list: from its site's sample, every member its own, back links right */
+        { /* its samples as scans find them: its list - from its site's sample, every
+             * member its own, back links right - or its box's (every sample it owns) */
             uint32_t q, prv = NONE, len = 0;
-            for (q = h->site_sample[i]; q != NONE && len <= tv.count; q = h->next[q]) {
-                if (h->prev[q] != prv || h->own[q] != i)
+            struct titer it;
+            for (q = titer_first(h, (uint32_t)i, &it); q != NONE && len <= tv.count;
+                 q = titer_next(h, &it)) {
+                if ((h->prev && h->prev[q] != prv) || h->own[q] != i)
                     break;
                 prv = q, len++;
             }
             if (q != NONE || len != tv.count) {
-                set_err(h, "tile %zu: sample list broken", i);
+                set_err(h, "tile %zu: %s", i,
+                        h->next ? "sample list broken" : "its box misses samples it owns");
                 goto out;
             }
         }
