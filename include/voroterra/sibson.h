@@ -100,7 +100,8 @@ typedef struct vt_samples vt_samples;
 
 /*
  * Scattered samples at xy[2n] (lattice units, copied); valid (may be NULL) [n]: 0
- * marks a no-data sample, which gets no owner and is never reported.  dt must be
+ * marks a no-data sample, which gets no owner and is never reported (read during the
+ * call only: the set keeps it as the sample's class).  dt must be
  * 2-D; every valid sample gets its owner now.
  * @return VT_OK, VT_E_INVALID, VT_E_DEGENERATE, VT_E_NONFINITE, VT_E_RANGE, VT_E_NOMEM.
  */
@@ -110,7 +111,7 @@ VT_API int vt_samples_create(const vt_delaunay *dt, size_t n, const double *xy,
 
 /*
  * Grid samples: sample r*w + c at lattice point (c, r).  valid (may be NULL) [w*h]:
- * 0 marks a no-data sample, which is never reported.
+ * 0 marks a no-data sample, which is never reported (read during the call only).
  */
 VT_API int vt_samples_create_grid(const vt_delaunay *dt, uint32_t w, uint32_t h,
                                   const uint8_t *valid, const struct vt_allocator *alloc,

@@ -47,6 +47,9 @@
 
 #define NONE UINT32_MAX
 
+#define FLAG_VALID 1u
+#define FLAG_SITE 2u
+
 #define STALE_BIT 0x80000000u /* a tile's argmax is unknown; the other bits: its bound */
 
 /* A tile's largest |error| is kept lazily: a step that lowers the maximum (or moves
@@ -132,9 +135,9 @@ struct vt_hierarchy {
     double *f;        /* [n] values, NaN = no data (scattered samples; NULL for grids) */
     float *fg;        /* [n] grids: the values as given (float: 4 bytes per sample less) */
     int32_t *pxy;     /* [2n] lattice positions of scattered samples (NULL for grids) */
-    uint8_t *valid;   /* [n] */
+    uint8_t *flag;    /* [n] FLAG_VALID (not no-data), FLAG_SITE (a site: its error -
+                         quantisation only - is final); nonzero = valid, a no-data mask */
     double *e;        /* [n] current errors */
-    uint8_t *is_site; /* [n] the sample is a site: its error (quantisation only) is final */
     double quant;     /* site value quantisation step, 0 = exact values */
     double site_linf; /* max |error| over the samples that are sites */
     uint32_t *next, *prev;
@@ -194,6 +197,16 @@ static inline double fz(const vt_hierarchy *h, size_t k)
     return h->fg ? (double)h->fg[k] : h->f[k];
 }
 
+static inline int is_valid(const vt_hierarchy *h, size_t k)
+{
+    return h->flag[k] != 0;
+}
+
+static inline int is_site(const vt_hierarchy *h, size_t k)
+{
+    return (h->flag[k] & FLAG_SITE) != 0;
+}
+
 static void set_err(vt_hierarchy *h, const char *fmt, ...)
 {
     va_list ap;
@@ -231,7 +244,6 @@ static void release_work(vt_hierarchy *h)
     vt__free(al, h->oks), h->oks = NULL, h->cap_oks = 0;
     vt__free(al, h->qxy), h->qxy = NULL;
     vt__free(al, h->qval), h->qval = NULL, h->cap_q = 0;
-    vt__free(al, h->is_site), h->is_site = NULL;
     vt__free(al, h->next), h->next = NULL;
     vt__free(al, h->prev), h->prev = NULL;
     vt__free(al, h->tiles), h->tiles = NULL;
@@ -256,7 +268,7 @@ void vt_hierarchy_destroy(vt_hierarchy *h)
     vt__free(&al, h->f);
     vt__free(&al, h->fg);
     vt__free(&al, h->pxy);
-    vt__free(&al, h->valid);
+    vt__free(&al, h->flag);
     vt__free(&al, h->e);
     vt__free(&al, h->vals);
     vt__free(&al, h->site_sample);
@@ -459,7 +471,7 @@ static uint32_t scan_max(const vt_hierarchy *h, uint32_t s)
     struct titer it;
     for (k = titer_first(h, s, &it); k != NONE; k = titer_next(h, &it)) {
         double v = fabs(h->e[k]);
-        if (h->is_site[k])
+        if (is_site(h, k))
             continue; /* a site's (quantisation) error cannot be refined away */
         if (v > bv || (v == bv && k < best))
             bv = v, best = k;
@@ -628,7 +640,7 @@ static int add_site(vt_hierarchy *h, uint32_t s, uint32_t k)
      * which the decoder reproduces exactly) */
     h->vals[s] = h->quant > 0 ? h->quant * nearbyint(fz(h, k) / h->quant) : fz(h, k);
     h->site_sample[s] = k;
-    h->is_site[k] = 1;
+    h->flag[k] |= FLAG_SITE;
     tile_new(h, s);
     h->nsites = (size_t)s + 1;
     return VT_OK;
@@ -705,7 +717,7 @@ static double global_linf_const(const vt_hierarchy *h)
     if (!stack) { /* no memory for the search: every non-site error, directly */
         size_t k;
         for (k = 0; k < h->n; k++)
-            if (h->valid[k] && !h->is_site[k] && fabs(h->e[k]) > best)
+            if (is_valid(h, k) && !is_site(h, k) && fabs(h->e[k]) > best)
                 best = fabs(h->e[k]);
         return best;
     }
@@ -838,7 +850,7 @@ static int hull_sites(vt_hierarchy *h, int32_t **out, size_t *nout)
         for (r = 0; r < h->h; r++) {
             size_t first = NONE, last = NONE;
             for (col = 0; col < h->w; col++)
-                if (h->valid[(size_t)r * h->w + col]) {
+                if (is_valid(h, (size_t)r * h->w + col)) {
                     if (first == NONE)
                         first = col;
                     last = col;
@@ -854,7 +866,7 @@ static int hull_sites(vt_hierarchy *h, int32_t **out, size_t *nout)
         }
     } else {
         for (i = 0; i < h->n; i++)
-            if (h->valid[i]) {
+            if (is_valid(h, i)) {
                 c[3 * nc] = h->pxy[2 * i], c[3 * nc + 1] = h->pxy[2 * i + 1];
                 c[3 * nc + 2] = (int32_t)i, nc++;
             }
@@ -895,7 +907,7 @@ static void first_value(vt_hierarchy *h, uint32_t k, double a)
 {
     uint32_t o = h->own[k];
     h->e[k] = fz(h, k) - a;
-    if (!h->is_site[k]) /* a site's own sample starts its list, empty from the start */
+    if (!is_site(h, k)) /* a site's own sample starts its list, empty from the start */
         list_link(h, o, k);
     tile_of(h, o)->count++;
     tsum_add(tile_of(h, o), qsq(h, h->e[k]));
@@ -917,7 +929,7 @@ static void new_value(vt_hierarchy *h, uint32_t k, double a)
     if (t->argmax == k) {
         if (v < fabs(h->e[k]))
             make_stale(t, fabs(h->e[k]));
-    } else if (!h->is_site[k]) {
+    } else if (!is_site(h, k)) {
         if (is_stale(t)) {
             raise_bound(t, v);
         } else {
@@ -936,7 +948,7 @@ static void move_sample(vt_hierarchy *h, uint32_t s, uint32_t k, uint32_t o)
     struct tile *to = tile_of(h, o), *ts = tile_of(h, s);
     if (to->argmax == k)
         make_stale(to, fabs(h->e[k]));
-    if (!h->is_site[k])
+    if (!is_site(h, k))
         raise_bound(ts, fabs(h->e[k]));
     list_unlink(h, k);
     tsum_add(to, -c);
@@ -1040,7 +1052,7 @@ static int eval_grid(vt_hierarchy *h, const uint32_t *ks, size_t n,
         size_t m = n - at < EVAL_CHUNK ? n - at : EVAL_CHUNK, nr = 0, no = 0, ns = 0, nb;
         for (j = 0; j < m; j++) {
             uint32_t k = ks[at + j];
-            if (h->is_site[k]) /* at the end of oks, taken after the moves */
+            if (is_site(h, k)) /* at the end of oks, taken after the moves */
                 h->oks[c - 1 - ns++] = k;
             else if (h->cls[k] == VT__CLS_INSIDE)
                 h->rks[nr++] = k;
@@ -1103,7 +1115,7 @@ static int init_common(vt_hierarchy *h)
     /* amplitude and the fixed-point scale: amplitude^2 * scale < 2^62 */
     h->zmin = INFINITY, h->zmax = -INFINITY;
     for (k = 0; k < h->n; k++) {
-        if (!h->valid[k])
+        if (!is_valid(h, k))
             continue;
         if (fz(h, k) < h->zmin)
             h->zmin = fz(h, k);
@@ -1145,7 +1157,7 @@ static int init_common(vt_hierarchy *h)
     }
     h->nhull = nh;
     if (h->grid) {
-        r = vt_samples_create_grid_scaled(h->dt, h->w, h->h, h->sx, h->sy, h->valid, &h->al, &h->S);
+        r = vt_samples_create_grid_scaled(h->dt, h->w, h->h, h->sx, h->sy, h->flag, &h->al, &h->S);
     } else {
         sxy = vt__alloc(&h->al, 2 * h->n * sizeof *sxy + 1);
         if (!sxy) {
@@ -1154,7 +1166,7 @@ static int init_common(vt_hierarchy *h)
         }
         for (i = 0; i < 2 * h->n; i++)
             sxy[i] = h->pxy[i];
-        r = vt_samples_create(h->dt, h->n, sxy, h->valid, &h->al, &h->S);
+        r = vt_samples_create(h->dt, h->n, sxy, h->flag, &h->al, &h->S);
     }
     if (r != VT_OK)
         goto out;
@@ -1181,7 +1193,7 @@ static int init_common(vt_hierarchy *h)
         }
         for (i = 0, k = 0; k < h->n; k++) {
             h->e[k] = 0;
-            if (h->valid[k])
+            if (is_valid(h, k))
                 ks[i++] = (uint32_t)k;
         }
         r = eval_first(h, ks, i);
@@ -1213,25 +1225,24 @@ static int alloc_arrays(vt_hierarchy *h, size_t n)
         h->fg = vt__alloc(&h->al, (n + 1) * sizeof *h->fg);
     else
         h->f = vt__alloc(&h->al, (n + 1) * sizeof *h->f);
-    h->valid = vt__alloc(&h->al, n + 1);
+    h->flag = vt__alloc(&h->al, n + 1);
     h->e = vt__alloc(&h->al, (n + 1) * sizeof *h->e);
-    h->is_site = vt__alloc(&h->al, n + 1);
-    if (h->is_site)
-        memset(h->is_site, 0, n + 1);
+    if (h->flag)
+        memset(h->flag, 0, n + 1);
     if (!h->grid) { /* tile lists (grids scan boxes instead: titer) */
         h->next = vt__alloc(&h->al, (n + 1) * sizeof *h->next);
         h->prev = vt__alloc(&h->al, (n + 1) * sizeof *h->prev);
         if (!h->next || !h->prev)
             return VT_E_NOMEM;
     }
-    if (!((h->f || h->fg) && h->valid && h->e && h->is_site))
+    if (!((h->f || h->fg) && h->flag && h->e))
         return VT_E_NOMEM;
     if (h->fg)
         vt__prefault(&h->al, h->fg, (n + 1) * sizeof *h->fg);
     else
         vt__prefault(&h->al, h->f, (n + 1) * sizeof *h->f);
     vt__prefault(&h->al, h->e, (n + 1) * sizeof *h->e);
-    vt__prefault(&h->al, h->valid, n + 1);
+    vt__prefault(&h->al, h->flag, n + 1);
     if (h->next) {
         vt__prefault(&h->al, h->next, (n + 1) * sizeof *h->next);
         vt__prefault(&h->al, h->prev, (n + 1) * sizeof *h->prev);
@@ -1292,12 +1303,12 @@ static int finish_create(vt_hierarchy *h, vt_hierarchy **out)
     size_t k;
     int r;
     for (k = 0; k < h->n; k++) {
-        h->valid[k] = isfinite(fz(h, k)) ? 1 : 0;
-        if (!h->valid[k] && h->fg)
+        h->flag[k] = isfinite(fz(h, k)) ? FLAG_VALID : 0;
+        if (!is_valid(h, k) && h->fg)
             h->fg[k] = NAN;
-        else if (!h->valid[k])
+        else if (!is_valid(h, k))
             h->f[k] = NAN;
-        h->nvalid += h->valid[k];
+        h->nvalid += is_valid(h, k);
     }
     h->nodata = h->n - h->nvalid;
     if ((r = init_common(h)) != VT_OK) {
@@ -1560,7 +1571,7 @@ static int feed_finish(vt_hierarchy *h)
     if ((r = vt__grow(&h->al, (void **)&h->oks, &h->cap_oks, nx + 1, sizeof *h->oks)) != VT_OK)
         return r;
     for (j = 0; j < nx; j++) {
-        if (h->is_site[xs[j]]) /* Sibson at a site is its value, exactly (weight 1) */
+        if (is_site(h, xs[j])) /* Sibson at a site is its value, exactly (weight 1) */
             new_value(h, xs[j], h->vals[h->own[xs[j]]]);
         else
             h->oks[no++] = xs[j];
@@ -1774,12 +1785,12 @@ size_t vt_hierarchy_sample_count(const vt_hierarchy *h)
 
 double vt_hierarchy_error(const vt_hierarchy *h, size_t k)
 {
-    return h->valid[k] ? h->e[k] : NAN;
+    return is_valid(h, k) ? h->e[k] : NAN;
 }
 
 double vt_hierarchy_approx(const vt_hierarchy *h, size_t k)
 {
-    return h->valid[k] ? fz(h, k) - h->e[k] : NAN;
+    return is_valid(h, k) ? fz(h, k) - h->e[k] : NAN;
 }
 
 int vt_hierarchy_tiles(const vt_hierarchy *h, struct vt_tile *out, size_t cap, size_t *n)
@@ -1860,7 +1871,7 @@ int vt_hierarchy_verify(vt_hierarchy *h)
         int32_t x, y;
         double a;
         uint32_t o;
-        if (!h->valid[k])
+        if (!is_valid(h, k))
             continue;
         position(h, k, &x, &y);
         if (vt_sibson_value(sb, h->vals, 1, x, y, &a) != VT_OK)
@@ -1934,10 +1945,10 @@ int vt_hierarchy_verify(vt_hierarchy *h)
         double sl = 0;
         size_t nsite = 0;
         for (k = 0; k < h->n; k++)
-            nsite += h->is_site[k];
+            nsite += is_site(h, k);
         for (i = 0; i < h->nsites; i++) {
             uint32_t k2 = h->site_sample[i];
-            if (!h->is_site[k2]) {
+            if (!is_site(h, k2)) {
                 set_err(h, "site %zu's sample %lu is not marked", i, (unsigned long)k2);
                 goto out;
             }

@@ -30,9 +30,11 @@ struct vt_samples {
     struct vt_allocator al;
     size_t n;
     int grid;
-    uint32_t w, h;       /* grid */
-    uint32_t sx, sy;     /* grid: sample (c, r) lies at lattice (c*sx, r*sy) */
-    uint8_t *valid;      /* grid, may be NULL */
+    uint32_t w, h;        /* grid */
+    uint32_t sx, sy;      /* grid: sample (c, r) lies at lattice (c*sx, r*sy) */
+    const uint8_t *valid; /* the caller's no-data mask during creation (may be NULL); then
+                             the class says it (CLS_NODATA): no copy */
+    int created;
     double *xy;          /* scattered [2n] */
     double bx0, by0, bs; /* bucket grid origin and size */
     size_t gw, gh;
@@ -60,7 +62,6 @@ void vt_samples_destroy(vt_samples *S)
     if (!S)
         return;
     al = S->al;
-    vt__free(&al, S->valid);
     vt__free(&al, S->xy);
     vt__free(&al, S->bstart);
     vt__free(&al, S->bidx);
@@ -141,7 +142,7 @@ enum {
 
 static int is_valid(const vt_samples *S, size_t k)
 {
-    return !(S->valid && !S->valid[k]);
+    return S->created ? S->cls[k] != CLS_NODATA : !(S->valid && !S->valid[k]);
 }
 
 /* Inside the hull, on its boundary (where Sibson is the 1-D limit along the hull
@@ -263,18 +264,12 @@ int vt_samples_create_grid_scaled(const vt_delaunay *dt, uint32_t w, uint32_t h,
     if ((r = alloc_common(dt, (size_t)w * h, alloc, &S)) != VT_OK)
         return r;
     S->grid = 1, S->w = w, S->h = h, S->sx = sx, S->sy = sy;
-    if (valid) {
-        S->valid = vt__alloc(&S->al, S->n);
-        if (!S->valid) {
-            vt_samples_destroy(S);
-            return VT_E_NOMEM;
-        }
-        memcpy(S->valid, valid, S->n);
-    }
+    S->valid = valid;
     if ((r = init_all(S, dt)) != VT_OK) {
         vt_samples_destroy(S);
         return r;
     }
+    S->valid = NULL, S->created = 1;
     *out = S;
     return VT_OK;
 }
@@ -298,12 +293,7 @@ int vt_samples_create(const vt_delaunay *dt, size_t n, const double *xy, const u
     S->xy = vt__alloc(&S->al, (2 * n + 1) * sizeof *S->xy);
     if (!S->xy)
         goto nomem;
-    if (valid) {
-        S->valid = vt__alloc(&S->al, n + 1);
-        if (!S->valid)
-            goto nomem;
-        memcpy(S->valid, valid, n);
-    }
+    S->valid = valid;
     for (i = 0; i < 2 * n; i++)
         S->xy[i] = vt__query_coord(xy[i]);
     minx = maxx = n ? S->xy[0] : 0;
@@ -354,6 +344,7 @@ int vt_samples_create(const vt_delaunay *dt, size_t n, const double *xy, const u
         vt_samples_destroy(S);
         return r;
     }
+    S->valid = NULL, S->created = 1;
     *out = S;
     return VT_OK;
 nomem:
