@@ -124,7 +124,9 @@ VT_API int vt_hierarchy_step(vt_hierarchy *h);
  * read from stays: info, levels and report, sites and their heights, samples, errors
  * and approximations, parameters, vt_stream_encode.  Afterwards run, step and verify
  * return VT_E_INVALID (errmsg says why), and so does vt_hierarchy_tiles.  Idempotent.
- * @return VT_OK, VT_E_INVALID (h NULL).
+ * @return VT_OK, VT_E_INVALID (h NULL), VT_E_NOMEM (a grid's list of its sites'
+ *         samples, 4 bytes per site, could not be made: nothing was freed, the
+ *         handle is as before).
  */
 VT_API int vt_hierarchy_trim(vt_hierarchy *h);
 

@@ -169,7 +169,8 @@ struct vt_hierarchy {
     atomic_int begun, feed_err; /* the helpers' triangle search, their first failure */
 
     double *vals;          /* per site value */
-    uint32_t *site_sample; /* per site sample */
+    uint32_t *site_sample; /* per site sample: scattered samples, and grids once trimmed
+                              (until then a grid site's sample is its position: sample_of) */
     uint32_t *slot;        /* per site: its tile record, NONE once its site is alone */
     struct tile *tiles;
     struct heap hp[2]; /* 0: mean squared error, 1: max |error| */
@@ -205,6 +206,22 @@ static inline int is_valid(const vt_hierarchy *h, size_t k)
 static inline int is_site(const vt_hierarchy *h, size_t k)
 {
     return (h->flag[k] & FLAG_SITE) != 0;
+}
+
+/* The sample where grid site s lies. */
+static inline uint32_t grid_sample_of(const vt_hierarchy *h, uint32_t s)
+{
+    struct vt__pt p = h->dt->pts[s];
+    if (h->sx == 1 && h->sy == 1)
+        return (uint32_t)p.y * h->w + (uint32_t)p.x;
+    return (uint32_t)p.y / h->sy * h->w + (uint32_t)p.x / h->sx;
+}
+
+/* Site s's sample.  A grid's sites keep no list of them while their triangulation
+ * says where they lie (4 bytes per site less). */
+static inline uint32_t sample_of(const vt_hierarchy *h, uint32_t s)
+{
+    return h->site_sample ? h->site_sample[s] : grid_sample_of(h, s);
 }
 
 static void set_err(vt_hierarchy *h, const char *fmt, ...)
@@ -315,7 +332,7 @@ static double tile_key(const vt_hierarchy *h, int which, uint32_t s)
         /* The tile's own site keeps its quantisation error (0 without quantisation):
          * it counts in the reported errors but not in the selection, which could not
          * reduce it.  The mean stays over all the tile's samples, as in the paper. */
-        __int128 sum = tsum(t) - (h->quant > 0 ? qsq(h, h->e[h->site_sample[s]]) : 0);
+        __int128 sum = tsum(t) - (h->quant > 0 ? qsq(h, h->e[sample_of(h, s)]) : 0);
         /* the same rounding either way; the 64-bit conversion is a single instruction,
          * the 128-bit one a library call, and heap sifts ask for many keys */
         double ds = (sum >> 63) == 0 ? (double)(int64_t)sum : (double)sum;
@@ -384,7 +401,7 @@ static void heap_fix(vt_hierarchy *h, int which, uint32_t s)
  * other comes right after it.  (Scattered samples only: see titer.) */
 static void list_link(vt_hierarchy *h, uint32_t s, uint32_t k)
 {
-    uint32_t a = h->site_sample[s];
+    uint32_t a = sample_of(h, s);
     if (!h->next)
         return;
     if (k == a) {
@@ -447,7 +464,7 @@ static inline uint32_t titer_first(const vt_hierarchy *h, uint32_t s, struct tit
     int64_t box[4], c0, c1, r0, r1;
     it->s = s, it->end = it->r1 = it->span = 0;
     if (h->next)
-        return it->k = h->site_sample[s];
+        return it->k = sample_of(h, s);
     vt__tile_box(h->dt, s, box);
     /* the lattice columns c*sx in [box[0], box[2]], rows r*sy in [box[1], box[3]] */
     c0 = -fdiv(-box[0], h->sx), c1 = fdiv(box[2], h->sx);
@@ -541,13 +558,13 @@ static int grow_common(vt_hierarchy *h, void **const *arr, const size_t *size, s
 /* Room for `need` sites, and for one more tile record than is in use. */
 static int grow_sites(vt_hierarchy *h, size_t need)
 {
-    void **arr[] = { (void **)&h->vals, (void **)&h->site_sample, (void **)&h->slot };
-    const size_t size[] = { sizeof *h->vals, sizeof *h->site_sample, sizeof *h->slot };
+    void **arr[] = { (void **)&h->vals, (void **)&h->slot, (void **)&h->site_sample };
+    const size_t size[] = { sizeof *h->vals, sizeof *h->slot, sizeof *h->site_sample };
     void **tarr[] = { (void **)&h->tiles, (void **)&h->hp[0].a, (void **)&h->hp[0].pos,
                       (void **)&h->hp[1].a, (void **)&h->hp[1].pos };
     const size_t tsize[] = { sizeof *h->tiles, sizeof *h->hp[0].a, sizeof *h->hp[0].pos,
                              sizeof *h->hp[1].a, sizeof *h->hp[1].pos };
-    int r = grow_common(h, arr, size, 3, &h->cap_sites, need);
+    int r = grow_common(h, arr, size, h->grid ? 2 : 3, &h->cap_sites, need);
     if (r == VT_OK && h->free_slot == NONE)
         r = grow_common(h, tarr, tsize, 5, &h->cap_slots, h->nslots + 1);
     return r;
@@ -622,7 +639,7 @@ static struct tile tile_view(const vt_hierarchy *h, uint32_t s)
     int64_t q;
     if (h->slot[s] != NONE)
         return *tile_of(h, s);
-    q = qsq(h, h->e[h->site_sample[s]]);
+    q = qsq(h, h->e[sample_of(h, s)]);
     memset(&t, 0, sizeof t);
     t.count = 1;
     t.argmax = NONE;
@@ -639,7 +656,8 @@ static int add_site(vt_hierarchy *h, uint32_t s, uint32_t k)
     /* quantised heights (round half to even: nearbyint in the default rounding mode,
      * which the decoder reproduces exactly) */
     h->vals[s] = h->quant > 0 ? h->quant * nearbyint(fz(h, k) / h->quant) : fz(h, k);
-    h->site_sample[s] = k;
+    if (!h->grid)
+        h->site_sample[s] = k;
     h->flag[k] |= FLAG_SITE;
     tile_new(h, s);
     h->nsites = (size_t)s + 1;
@@ -973,12 +991,13 @@ static void flush_moves(vt_hierarchy *h)
     h->moves_pending = 0;
     make_stale(tile_of(h, s), 0);
     /* the new site's own sample first: it starts the new tile's list */
-    for (j = 0; j < h->nmv && h->mv[j] != h->site_sample[s]; j++)
+    uint32_t ks = sample_of(h, s);
+    for (j = 0; j < h->nmv && h->mv[j] != ks; j++)
         ;
     if (j < h->nmv)
         move_sample(h, s, h->mv[j], h->pv[j]);
     for (j = 0; j < h->nmv; j++)
-        if (h->mv[j] != h->site_sample[s])
+        if (h->mv[j] != ks)
             move_sample(h, s, h->mv[j], h->pv[j]);
 }
 
@@ -1202,8 +1221,8 @@ static int init_common(vt_hierarchy *h)
             goto out;
     }
     for (i = 0; i < h->nsites; i++)
-        if (fabs(h->e[h->site_sample[i]]) > h->site_linf)
-            h->site_linf = fabs(h->e[h->site_sample[i]]);
+        if (fabs(h->e[sample_of(h, (uint32_t)i)]) > h->site_linf)
+            h->site_linf = fabs(h->e[sample_of(h, (uint32_t)i)]);
     for (i = 0; i < h->nsites; i++) {
         rescan_max(h, (uint32_t)i);
         heap_fix(h, 0, (uint32_t)i);
@@ -1705,6 +1724,13 @@ int vt_hierarchy_trim(vt_hierarchy *h)
         return VT_E_INVALID;
     if (h->trimmed)
         return VT_OK;
+    if (!h->site_sample) { /* a grid's: its sites' positions go with the triangulation */
+        size_t i;
+        if (!(h->site_sample = vt__alloc(&h->al, (h->nsites + 1) * sizeof *h->site_sample)))
+            return VT_E_NOMEM;
+        for (i = 0; i < h->nsites; i++)
+            h->site_sample[i] = grid_sample_of(h, (uint32_t)i);
+    }
     h->trim_linf = global_linf_const(h); /* the queues it is found in go */
     release_work(h);
     h->trimmed = 1;
@@ -1751,7 +1777,8 @@ int vt_hierarchy_sites(const vt_hierarchy *h, uint32_t *out, size_t cap, size_t 
     *n = h->nsites;
     if (cap < h->nsites)
         return VT_E_DST_TOO_SMALL;
-    memcpy(out, h->site_sample, h->nsites * sizeof *out);
+    for (size_t i = 0; i < h->nsites; i++)
+        out[i] = sample_of(h, (uint32_t)i);
     return VT_OK;
 }
 
@@ -1856,7 +1883,7 @@ int vt_hierarchy_verify(vt_hierarchy *h)
     for (i = 0; i < h->nsites; i++) {
         int32_t x, y;
         uint32_t id;
-        position(h, h->site_sample[i], &x, &y);
+        position(h, sample_of(h, (uint32_t)i), &x, &y);
         if ((r = vt_delaunay_insert(dt, x, y, VT_NO_SITE, &id)) != VT_OK || id != i) {
             set_err(h, "rebuilding site %zu failed", i);
             r = VT_E_CHECK;
@@ -1947,7 +1974,7 @@ int vt_hierarchy_verify(vt_hierarchy *h)
         for (k = 0; k < h->n; k++)
             nsite += is_site(h, k);
         for (i = 0; i < h->nsites; i++) {
-            uint32_t k2 = h->site_sample[i];
+            uint32_t k2 = sample_of(h, (uint32_t)i);
             if (!is_site(h, k2)) {
                 set_err(h, "site %zu's sample %lu is not marked", i, (unsigned long)k2);
                 goto out;
