@@ -168,7 +168,8 @@ struct vt_hierarchy {
     int feeding;                /* helpers are on the feed */
     atomic_int begun, feed_err; /* the helpers' triangle search, their first failure */
 
-    double *vals;          /* per site value */
+    double *vals;          /* per site value: scattered samples (a grid's are its samples'
+                              heights, site_value) */
     uint32_t *site_sample; /* per site sample: scattered samples, and grids once trimmed
                               (until then a grid site's sample is its position: sample_of) */
     uint32_t *slot;        /* per site: its tile record, NONE once its site is alone */
@@ -222,6 +223,26 @@ static inline uint32_t grid_sample_of(const vt_hierarchy *h, uint32_t s)
 static inline uint32_t sample_of(const vt_hierarchy *h, uint32_t s)
 {
     return h->site_sample ? h->site_sample[s] : grid_sample_of(h, s);
+}
+
+/* Where the evaluators read the site values (values.h): a grid's from its samples. */
+static inline struct vt__values values_of(const vt_hierarchy *h)
+{
+    struct vt__values vs;
+    vs.d = h->grid ? NULL : h->vals;
+    vs.fg = h->fg, vs.dt = h->dt, vs.w = h->w, vs.sx = h->sx, vs.sy = h->sy;
+    vs.quant = h->quant;
+    return vs;
+}
+
+/* Site s's value: its height, quantised (round half to even - nearbyint in the
+ * default rounding mode - which the decoder reproduces exactly). */
+static inline double site_value(const vt_hierarchy *h, uint32_t s)
+{
+    if (!h->grid)
+        return h->vals[s];
+    return h->quant > 0 ? h->quant * nearbyint(fz(h, sample_of(h, s)) / h->quant)
+                        : fz(h, sample_of(h, s));
 }
 
 static void set_err(vt_hierarchy *h, const char *fmt, ...)
@@ -558,13 +579,13 @@ static int grow_common(vt_hierarchy *h, void **const *arr, const size_t *size, s
 /* Room for `need` sites, and for one more tile record than is in use. */
 static int grow_sites(vt_hierarchy *h, size_t need)
 {
-    void **arr[] = { (void **)&h->vals, (void **)&h->slot, (void **)&h->site_sample };
-    const size_t size[] = { sizeof *h->vals, sizeof *h->slot, sizeof *h->site_sample };
+    void **arr[] = { (void **)&h->slot, (void **)&h->vals, (void **)&h->site_sample };
+    const size_t size[] = { sizeof *h->slot, sizeof *h->vals, sizeof *h->site_sample };
     void **tarr[] = { (void **)&h->tiles, (void **)&h->hp[0].a, (void **)&h->hp[0].pos,
                       (void **)&h->hp[1].a, (void **)&h->hp[1].pos };
     const size_t tsize[] = { sizeof *h->tiles, sizeof *h->hp[0].a, sizeof *h->hp[0].pos,
                              sizeof *h->hp[1].a, sizeof *h->hp[1].pos };
-    int r = grow_common(h, arr, size, h->grid ? 2 : 3, &h->cap_sites, need);
+    int r = grow_common(h, arr, size, h->grid ? 1 : 3, &h->cap_sites, need);
     if (r == VT_OK && h->free_slot == NONE)
         r = grow_common(h, tarr, tsize, 5, &h->cap_slots, h->nslots + 1);
     return r;
@@ -655,9 +676,10 @@ static int add_site(vt_hierarchy *h, uint32_t s, uint32_t k)
         return r;
     /* quantised heights (round half to even: nearbyint in the default rounding mode,
      * which the decoder reproduces exactly) */
-    h->vals[s] = h->quant > 0 ? h->quant * nearbyint(fz(h, k) / h->quant) : fz(h, k);
-    if (!h->grid)
+    if (!h->grid) {
+        h->vals[s] = h->quant > 0 ? h->quant * nearbyint(fz(h, k) / h->quant) : fz(h, k);
         h->site_sample[s] = k;
+    }
     h->flag[k] |= FLAG_SITE;
     tile_new(h, s);
     h->nsites = (size_t)s + 1;
@@ -1025,7 +1047,8 @@ static int eval_samples(vt_hierarchy *h, const uint32_t *ks, size_t n,
             position(h, ks[at + j], &x, &y);
             h->qxy[2 * j] = x, h->qxy[2 * j + 1] = y;
         }
-        if ((r = vt__pool_eval(h->pool, h->vals, m, h->qxy, h->qval)) != VT_OK)
+        struct vt__values vs = values_of(h);
+        if ((r = vt__pool_eval(h->pool, &vs, m, h->qxy, h->qval)) != VT_OK)
             return r;
         for (j = 0; j < m; j++)
             fn(h, ks[at + j], h->qval[j]);
@@ -1090,7 +1113,7 @@ static int eval_grid(vt_hierarchy *h, const uint32_t *ks, size_t n,
             return r;
         flush_moves(h);
         for (j = 0; j < ns; j++) /* Sibson at a site is its value, exactly (weight 1) */
-            fn(h, h->oks[c - 1 - j], h->vals[h->own[h->oks[c - 1 - j]]]);
+            fn(h, h->oks[c - 1 - j], site_value(h, h->own[h->oks[c - 1 - j]]));
         if ((r = eval_samples(h, h->oks, no, fn)) != VT_OK)
             return r;
     }
@@ -1105,7 +1128,8 @@ static int eval_changed(vt_hierarchy *h, uint32_t s, const uint32_t *ch, size_t 
     int r;
     if (!h->nnr || n == 0)
         return eval_samples(h, ch, n, new_value);
-    r = vt__nnr_begin(h->nnr, h->dt, h->vals, s, h->w, h->sx, h->sy, ch, n);
+    struct vt__values vs = values_of(h);
+    r = vt__nnr_begin(h->nnr, h->dt, &vs, s, h->w, h->sx, h->sy, ch, n);
     if (r == VT_E_UNSUPPORTED)
         return eval_samples(h, ch, n, new_value);
     return r != VT_OK ? r : eval_grid(h, ch, n, new_value);
@@ -1118,7 +1142,8 @@ static int eval_first(vt_hierarchy *h, const uint32_t *ks, size_t n)
     int r;
     if (!h->nnr || h->nsites > 256)
         return eval_samples(h, ks, n, first_value);
-    r = vt__nnr_begin_all(h->nnr, h->dt, h->vals, h->w, h->sx, h->sy);
+    struct vt__values vs = values_of(h);
+    r = vt__nnr_begin_all(h->nnr, h->dt, &vs, h->w, h->sx, h->sy);
     if (r == VT_E_UNSUPPORTED)
         return eval_samples(h, ks, n, first_value);
     return r != VT_OK ? r : eval_grid(h, ks, n, first_value);
@@ -1474,7 +1499,8 @@ static void feed_task(void *ctx, unsigned worker)
     int c;
     struct vt__wait w = VT__WAIT_INIT(0);
     if (worker == 1) {
-        int r = vt__nnr_begin(h->nnr, h->dt, h->vals, h->feed_site, h->w, h->sx, h->sy, NULL, 0);
+        struct vt__values vs = values_of(h);
+        int r = vt__nnr_begin(h->nnr, h->dt, &vs, h->feed_site, h->w, h->sx, h->sy, NULL, 0);
         VT__HAPPENS_BEFORE(&h->begun); /* the collected triangles, for every worker */
         atomic_store_explicit(&h->begun, r, memory_order_release);
     } else {
@@ -1591,7 +1617,7 @@ static int feed_finish(vt_hierarchy *h)
         return r;
     for (j = 0; j < nx; j++) {
         if (is_site(h, xs[j])) /* Sibson at a site is its value, exactly (weight 1) */
-            new_value(h, xs[j], h->vals[h->own[xs[j]]]);
+            new_value(h, xs[j], site_value(h, h->own[xs[j]]));
         else
             h->oks[no++] = xs[j];
     }
@@ -1790,7 +1816,7 @@ void vt_hierarchy_sample(const vt_hierarchy *h, size_t k, int32_t *x, int32_t *y
 
 double vt_hierarchy_site_value(const vt_hierarchy *h, size_t j)
 {
-    return h && j < h->nsites ? h->vals[j] : NAN;
+    return h && j < h->nsites ? site_value(h, (uint32_t)j) : NAN;
 }
 
 void vt_hierarchy_params_get(const vt_hierarchy *h, struct vt_hierarchy_params *out)
@@ -1864,6 +1890,7 @@ int vt_hierarchy_verify(vt_hierarchy *h)
     vt_delaunay *dt = NULL;
     vt_sibson *sb = NULL;
     __int128 total = 0, *sums = NULL;
+    double *vals = NULL; /* the site values as an array, for the canonical evaluator */
     uint32_t *counts = NULL;
     size_t i, k;
     int r;
@@ -1871,8 +1898,9 @@ int vt_hierarchy_verify(vt_hierarchy *h)
     if (!h || trimmed(h))
         return VT_E_INVALID;
     sums = vt__alloc(&h->al, h->nsites * sizeof *sums);
+    vals = vt__alloc(&h->al, (h->nsites + 1) * sizeof *vals);
     counts = vt__alloc(&h->al, h->nsites * sizeof *counts);
-    if (!sums || !counts) {
+    if (!sums || !counts || !vals) {
         r = VT_E_NOMEM;
         goto out;
     }
@@ -1884,6 +1912,7 @@ int vt_hierarchy_verify(vt_hierarchy *h)
         int32_t x, y;
         uint32_t id;
         position(h, sample_of(h, (uint32_t)i), &x, &y);
+        vals[i] = site_value(h, (uint32_t)i);
         if ((r = vt_delaunay_insert(dt, x, y, VT_NO_SITE, &id)) != VT_OK || id != i) {
             set_err(h, "rebuilding site %zu failed", i);
             r = VT_E_CHECK;
@@ -1901,7 +1930,7 @@ int vt_hierarchy_verify(vt_hierarchy *h)
         if (!is_valid(h, k))
             continue;
         position(h, k, &x, &y);
-        if (vt_sibson_value(sb, h->vals, 1, x, y, &a) != VT_OK)
+        if (vt_sibson_value(sb, vals, 1, x, y, &a) != VT_OK)
             goto out;
         if (!(fabs(fz(h, k) - a - h->e[k]) <= tol)) {
             set_err(h, "sample %zu: stored error %.17g, from scratch %.17g", k, h->e[k],
@@ -2020,6 +2049,7 @@ out:
     vt_sibson_destroy(sb);
     vt_delaunay_destroy(dt);
     vt__free(&h->al, sums);
+    vt__free(&h->al, vals);
     vt__free(&h->al, counts);
     return r;
 }

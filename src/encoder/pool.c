@@ -53,7 +53,8 @@ struct stream {
 /* The Sibson batch of vt__pool_eval as a range function. */
 struct sibson_batch {
     struct vt__pool *p;
-    const double *values, *xy;
+    const struct vt__values *values;
+    const double *xy;
     double *out;
 };
 
@@ -126,7 +127,10 @@ static int sibson_range(void *ctx, unsigned worker, size_t begin, size_t end)
     vt_sibson *sb = b->p->sb[worker];
     size_t i;
     for (i = begin; i < end; i++) {
-        int r = vt_sibson_value(sb, b->values, 1, b->xy[2 * i], b->xy[2 * i + 1], &b->out[i]);
+        int r =
+            b->values->d
+                ? vt_sibson_value(sb, b->values->d, 1, b->xy[2 * i], b->xy[2 * i + 1], &b->out[i])
+                : vt__sibson_value_src(sb, b->values, b->xy[2 * i], b->xy[2 * i + 1], &b->out[i]);
         if (r != VT_OK)
             return r;
     }
@@ -475,7 +479,8 @@ int vt__pool_stream(struct vt__pool *p, const size_t *cut, size_t nb, vt__pool_f
     return atomic_load_explicit(&s->failed, memory_order_relaxed);
 }
 
-int vt__pool_eval(struct vt__pool *p, const double *values, size_t n, const double *xy, double *out)
+int vt__pool_eval(struct vt__pool *p, const struct vt__values *values, size_t n, const double *xy,
+                  double *out)
 {
     struct sibson_batch b;
     b.p = p, b.values = values, b.xy = xy, b.out = out;

@@ -5,6 +5,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "interp/values.h"
 #include "voroterra/delaunay.h"
 #include "voroterra/status.h"
 
@@ -16,10 +17,10 @@ int vt__pool_create(const vt_delaunay *dt, unsigned nthreads, const struct vt_al
                     struct vt__pool **out);
 void vt__pool_destroy(struct vt__pool *p);
 
-/* out[i] = Sibson value at (xy[2i], xy[2i+1]) over values[site], i < n.  The caller's
+/* out[i] = Sibson value at (xy[2i], xy[2i+1]) over the site values (values.h), i < n.  The caller's
  * thread takes the first chunk, the helpers the others; every value is canonical, so
  * the result does not depend on the split.  Returns the first failing status. */
-int vt__pool_eval(struct vt__pool *p, const double *values, size_t n, const double *xy,
+int vt__pool_eval(struct vt__pool *p, const struct vt__values *values, size_t n, const double *xy,
                   double *out);
 
 /* Threads of the pool, the caller's included (workers are numbered 0 .. that - 1). */

@@ -97,7 +97,7 @@ struct run {
 struct vt__nnr {
     struct vt_allocator al;
     const vt_delaunay *dt; /* set by vt__nnr_begin */
-    const double *values;
+    struct vt__values values;
     double fref; /* the new site's value: terms are weighted by value - fref */
     uint32_t sx, sy, w;
     const uint32_t *ch; /* the whole change set, for the search's filter */
@@ -174,7 +174,7 @@ static void fill_rest(const struct vt__nnr *r, int32_t t, struct ent *e)
         double cxk = ((double)e->d.a.x - pk.x) + e->d.ox, cyk = ((double)e->d.a.y - pk.y) + e->d.oy;
         double kite = 0.25 * (cxk * ((double)p2.y - p1.y) - cyk * ((double)p2.x - p1.x));
         e->v[k] = v[k];
-        e->f[k] = r->values[v[k]] - r->fref;
+        e->f[k] = vt__value(&r->values, v[k]) - r->fref;
         e->wd += kite;
         e->wn += e->f[k] * kite;
     }
@@ -554,16 +554,16 @@ static void do_row(const struct vt__nnr *r, struct work *wk, int64_t row, const 
     }
 }
 
-int vt__nnr_begin(struct vt__nnr *r, const vt_delaunay *dt, const double *values, uint32_t s,
-                  uint32_t w, uint32_t sx, uint32_t sy, const uint32_t *ch, size_t nch)
+int vt__nnr_begin(struct vt__nnr *r, const vt_delaunay *dt, const struct vt__values *values,
+                  uint32_t s, uint32_t w, uint32_t sx, uint32_t sy, const uint32_t *ch, size_t nch)
 {
     size_t i;
     uint32_t row, row0;
     int st;
     if (dt->last_kind == 2)
         return VT_E_UNSUPPORTED; /* the hull grew: samples outside the old one changed too */
-    r->dt = dt, r->values = values, r->w = w, r->sx = sx, r->sy = sy;
-    r->fref = values[s];
+    r->dt = dt, r->values = *values, r->w = w, r->sx = sx, r->sy = sy;
+    r->fref = vt__value(values, s);
     r->ch = ch, r->nch = nch;
     r->bx0 = r->by0 = INFINITY, r->bx1 = r->by1 = -INFINITY;
     for (i = 0, row = 0, row0 = 0; i < nch; i++) {
@@ -581,14 +581,14 @@ int vt__nnr_begin(struct vt__nnr *r, const vt_delaunay *dt, const double *values
     return finish_begin(r, dt);
 }
 
-int vt__nnr_begin_all(struct vt__nnr *r, const vt_delaunay *dt, const double *values, uint32_t w,
-                      uint32_t sx, uint32_t sy)
+int vt__nnr_begin_all(struct vt__nnr *r, const vt_delaunay *dt, const struct vt__values *values,
+                      uint32_t w, uint32_t sx, uint32_t sy)
 {
     int st;
     if (!dt->is2d || dt->npts == 0)
         return VT_E_UNSUPPORTED;
-    r->dt = dt, r->values = values, r->w = w, r->sx = sx, r->sy = sy;
-    r->fref = values[0];
+    r->dt = dt, r->values = *values, r->w = w, r->sx = sx, r->sy = sy;
+    r->fref = vt__value(values, 0);
     r->ch = NULL, r->nch = 0;
     if ((st = collect_all(r)) != VT_OK)
         return st;

@@ -9,6 +9,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "interp/values.h"
 #include "voroterra/delaunay.h"
 #include "voroterra/status.h"
 
@@ -22,8 +23,9 @@ void vt__nnr_destroy(struct vt__nnr *r);
 
 /*
  * Prepare for the change set of site s, just inserted: collect the triangles whose
- * circumcircles can contain its samples.  dt and values[site] are retained until the
- * last vt__nnr_eval of this change set and must not change meanwhile.
+ * circumcircles can contain its samples.  dt and the site values (values.h: the
+ * struct is copied, what it points to is retained) are used until the last
+ * vt__nnr_eval of this change set and must not change meanwhile.
  *   w       IN  columns of the grid: sample k is (k % w, k / w) ...
  *   sx, sy  IN  ... at lattice point (c sx, r sy).
  *   ch      IN  [nch] retained like dt: the whole change set (samples of any class),
@@ -33,8 +35,8 @@ void vt__nnr_destroy(struct vt__nnr *r);
  * @return VT_OK, VT_E_NOMEM, VT_E_UNSUPPORTED (the insertion grew the hull: its change
  *         set reaches outside the old hull, use the canonical evaluator).
  */
-int vt__nnr_begin(struct vt__nnr *r, const vt_delaunay *dt, const double *values, uint32_t s,
-                  uint32_t w, uint32_t sx, uint32_t sy, const uint32_t *ch, size_t nch);
+int vt__nnr_begin(struct vt__nnr *r, const vt_delaunay *dt, const struct vt__values *values,
+                  uint32_t s, uint32_t w, uint32_t sx, uint32_t sy, const uint32_t *ch, size_t nch);
 
 /*
  * Prepare for a whole-grid evaluation: every finite triangle is collected (terms
@@ -43,8 +45,8 @@ int vt__nnr_begin(struct vt__nnr *r, const vt_delaunay *dt, const double *values
  * encoder's first level): each row visits every triangle.
  * @return VT_OK, VT_E_NOMEM, VT_E_UNSUPPORTED (no 2-D triangulation).
  */
-int vt__nnr_begin_all(struct vt__nnr *r, const vt_delaunay *dt, const double *values, uint32_t w,
-                      uint32_t sx, uint32_t sy);
+int vt__nnr_begin_all(struct vt__nnr *r, const vt_delaunay *dt, const struct vt__values *values,
+                      uint32_t w, uint32_t sx, uint32_t sy);
 
 /*
  * out[i] = Sibson value at grid sample ks[i] over values[site], i < n.

@@ -23,6 +23,7 @@
  */
 #include "delaunay/dt_internal.h"
 #include "interp/disk.h"
+#include "interp/values.h"
 #include "voroterra/sibson.h"
 
 #include <math.h>
@@ -483,6 +484,19 @@ int vt_sibson_value(vt_sibson *s, const double *values, size_t t, double x, doub
     if ((r = coords(s, x, y)) != VT_OK)
         return r;
     blend(s, values, t, out);
+    return VT_OK;
+}
+
+int vt__sibson_value_src(vt_sibson *s, const struct vt__values *vs, double x, double y, double *out)
+{
+    size_t i;
+    double v = 0.0;
+    int r;
+    if ((r = coords(s, x, y)) != VT_OK)
+        return r;
+    for (i = 0; i < s->nn; i++) /* as blend() with t = 1 */
+        v += s->nw[i] * vt__value(vs, s->nid[i]);
+    *out = v;
     return VT_OK;
 }
 

@@ -113,7 +113,9 @@ static void check_disks(void)
 
 /* A W x H grid (lattice scale sx, sy) refined site by site; after each insertion the
  * interior changed samples are evaluated by local terms - in one call, and split in
- * uneven calls over two workers - and compared with the canonical evaluation. */
+ * uneven calls over two workers - and compared with the canonical evaluation.  The
+ * site values come from an array and, the same heights, from the grid itself
+ * (values.h: the encoder's form): the same bits. */
 static void check_raster(const char *name, uint32_t W, uint32_t H, uint32_t sx, uint32_t sy,
                          int cocircular, int linear, uint64_t seed)
 {
@@ -125,7 +127,9 @@ static void check_raster(const char *name, uint32_t W, uint32_t H, uint32_t sx, 
     double *vals = calloc(4096, sizeof *vals), *one = malloc(W * H * sizeof *one);
     double *two = malloc(W * H * sizeof *two), *three = malloc(W * H * sizeof *three);
     double worst = 0, scale = 0;
+    float *zf = malloc(W * H * sizeof *zf); /* the grid's heights (non-linear cases) */
     uint32_t *ks = malloc(W * H * sizeof *ks);
+    struct vt__values avs = { 0 }, gvs = { 0 };
     int32_t corners[8];
     size_t step, evaluated = 0;
     corners[0] = 0, corners[1] = 0, corners[2] = (int32_t)((W - 1) * sx), corners[3] = 0;
@@ -137,10 +141,15 @@ static void check_raster(const char *name, uint32_t W, uint32_t H, uint32_t sx, 
     vt_sibson_create(dt, NULL, &sb);
     CHECK(vt__nnr_create(NULL, 2, &r) == VT_OK, "%s: create", name);
     cls = vt__samples_classes(S);
+    for (step = 0; step < (size_t)W * H; step++)
+        zf[step] = (float)(1000 + 100 * t_unif(&seed));
+    avs.d = vals;
+    gvs.fg = zf, gvs.dt = dt, gvs.w = W, gvs.sx = sx, gvs.sy = sy;
     for (step = 0; step < 4; step++) { /* the corners' values */
         int32_t x, y;
         vt_delaunay_site(dt, (uint32_t)step, &x, &y);
-        vals[step] = linear ? 3.0 + 0.25 * x - 0.5 * y : 1000 + 100 * t_unif(&seed);
+        vals[step] =
+            linear ? 3.0 + 0.25 * x - 0.5 * y : zf[(uint32_t)y / sy * W + (uint32_t)x / sx];
     }
     for (step = 0; step < 150; step++) {
         uint32_t c = (uint32_t)t_randint(&seed, (int32_t)W),
@@ -154,7 +163,7 @@ static void check_raster(const char *name, uint32_t W, uint32_t H, uint32_t sx, 
         if (vt_delaunay_insert(dt, (int32_t)(c * sx), (int32_t)(rw * sy), VT_NO_SITE, &id) != VT_OK)
             continue;
         vt_delaunay_site(dt, id, &x, &y);
-        vals[id] = linear ? 3.0 + 0.25 * x - 0.5 * y : 1000 + 100 * t_unif(&seed);
+        vals[id] = linear ? 3.0 + 0.25 * x - 0.5 * y : zf[rw * W + c];
         CHECK(vt_samples_update(S, dt, id, &ch, &nch, &mv, &pv, &nmv) == VT_OK, "%s: update", name);
         for (i = 0; i < nch; i++)
             if (cls[ch[i]] == VT__CLS_INSIDE &&
@@ -162,8 +171,26 @@ static void check_raster(const char *name, uint32_t W, uint32_t H, uint32_t sx, 
                 ks[n++] = ch[i];
         if (n == 0)
             continue;
-        CHECK(vt__nnr_begin(r, dt, vals, id, W, sx, sy, ch, nch) == VT_OK, "%s: begin", name);
+        CHECK(vt__nnr_begin(r, dt, &avs, id, W, sx, sy, ch, nch) == VT_OK, "%s: begin", name);
         CHECK(vt__nnr_eval(r, 0, ks, n, one) == VT_OK, "%s: eval", name);
+        if (!linear) { /* the heights read from the grid */
+            CHECK(vt__nnr_begin(r, dt, &gvs, id, W, sx, sy, ch, nch) == VT_OK &&
+                      vt__nnr_eval(r, 1, ks, n, two) == VT_OK,
+                  "%s: grid values", name);
+            for (i = 0; i < n; i++)
+                CHECK(memcmp(&one[i], &two[i], sizeof one[i]) == 0,
+                      "%s: step %zu sample %u: %.17g from the array, %.17g from the grid", name,
+                      step, ks[i], one[i], two[i]);
+            for (i = 0; i < n && i < 50; i++) { /* and the canonical evaluator */
+                double qx = (double)(ks[i] % W * sx), qy = (double)(ks[i] / W * sy), va, vg;
+                CHECK(vt_sibson_value(sb, vals, 1, qx, qy, &va) == VT_OK &&
+                          vt__sibson_value_src(sb, &gvs, qx, qy, &vg) == VT_OK &&
+                          memcmp(&va, &vg, sizeof va) == 0,
+                      "%s: sample %u: canonical %.17g from the array, %.17g from the grid", name,
+                      ks[i], va, vg);
+            }
+            CHECK(vt__nnr_begin(r, dt, &avs, id, W, sx, sy, ch, nch) == VT_OK, "%s: begin", name);
+        }
         cut = n / 3;
         CHECK(vt__nnr_eval(r, 1, ks, cut, two) == VT_OK &&
                   vt__nnr_eval(r, 0, ks + cut, n - cut, two + cut) == VT_OK,
@@ -181,7 +208,7 @@ static void check_raster(const char *name, uint32_t W, uint32_t H, uint32_t sx, 
         }
         /* without the change set the search keeps more triangles (those meeting the
          * star's circles): the terms' canonical order gives the same bits */
-        CHECK(vt__nnr_begin(r, dt, vals, id, W, sx, sy, NULL, 0) == VT_OK, "%s: begin", name);
+        CHECK(vt__nnr_begin(r, dt, &avs, id, W, sx, sy, NULL, 0) == VT_OK, "%s: begin", name);
         CHECK(vt__nnr_eval(r, 1, ks, n, three) == VT_OK, "%s: eval", name);
         for (i = 0; i < n; i++)
             CHECK(memcmp(&one[i], &three[i], sizeof one[i]) == 0,
@@ -221,7 +248,7 @@ static void check_raster(const char *name, uint32_t W, uint32_t H, uint32_t sx, 
             if (corners[0] != x || corners[1] != y) /* not at a site */
                 ks[n++] = (uint32_t)k;
         }
-        CHECK(vt__nnr_begin_all(r, dt, vals, W, sx, sy) == VT_OK &&
+        CHECK(vt__nnr_begin_all(r, dt, &avs, W, sx, sy) == VT_OK &&
                   vt__nnr_eval(r, 1, ks, n, one) == VT_OK,
               "%s: whole-grid evaluation", name);
         for (i = 0; i < n; i++) {
@@ -243,7 +270,7 @@ static void check_raster(const char *name, uint32_t W, uint32_t H, uint32_t sx, 
     vt_sibson_destroy(sb);
     vt_samples_destroy(S);
     vt_delaunay_destroy(dt);
-    free(vals), free(one), free(two), free(three), free(ks);
+    free(vals), free(zf), free(one), free(two), free(three), free(ks);
 }
 
 int main(void)
