@@ -155,6 +155,16 @@ void vt__release(const struct vt_allocator *al, void *ptr, size_t keep, size_t b
 #endif
 }
 
+void vt__release_heap(const struct vt_allocator *al)
+{
+#if defined(__GLIBC__)
+    if (al->alloc == default_alloc)
+        (void)malloc_trim(0);
+#else
+    (void)al;
+#endif
+}
+
 void vt__advise_huge(const struct vt_allocator *al, void *ptr, size_t bytes)
 {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)

@@ -34,6 +34,12 @@ void vt__prefault(const struct vt_allocator *al, void *ptr, size_t bytes);
  * whose high-water mark is long past: the block and its capacity stay as they are, so
  * nothing can fail.  Advice only, for tails of at least 64 kB. */
 void vt__release(const struct vt_allocator *al, void *ptr, size_t keep, size_t bytes);
+
+/* The default allocator's free heap pages go back to the system (glibc: malloc_trim,
+ * which also gives back whole free pages inside its heap, not just its top): the
+ * small arrays that outgrew the heap leave holes there.  A caller's allocator is left
+ * alone; advice only. */
+void vt__release_heap(const struct vt_allocator *al);
 /* n * elem without overflow; returns 0 (and sets *out to SIZE_MAX) on overflow. */
 int vt__mul_ok(size_t n, size_t elem, size_t *out);
 

@@ -707,6 +707,7 @@ static void release_scratch(vt_hierarchy *h)
                     h->cap_slots * sizeof *h->hp[k].a);
     vt__samples_release_scratch(h->S, keep);
     compact_slots(h);
+    vt__release_heap(&h->al);
     h->hw = 0;
 }
 
