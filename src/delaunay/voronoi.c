@@ -198,23 +198,15 @@ int vt_voronoi_owner(const vt_delaunay *dt, double x, double y, uint32_t hint, u
  *  - hull vertices inside the cell: v alone, every hull vertex being a site.
  * So the box of v, the finite circumcentres and the midpoints of the (two) hull edges
  * at v contains the tile.  A circumcentre relative to v is N / D with exact integer
- * N and D (64-bit while the offsets stay below 2^20, 128-bit beyond); the quotient of
- * their conversions to double is within 3 roundings, |c| 2^-51, of the true value,
- * and the margin below covers that and the shift back to v many times over.
+ * N and D (64-bit while the offsets stay below 2^20, 128-bit beyond); N times the
+ * reciprocal of D, all in doubles, is within 4 roundings, |c| 2^-51, of the true
+ * value, and the margin below covers that and the shift back to v many times over.
  */
-static void box_add(double *b, const struct vt__pt *v, double rx, double ry)
+/* Widen the box b (relative to the site) to hold (rx, ry). */
+static inline void box_add(double *b, double rx, double ry)
 {
-    double x = v->x + rx, y = v->y + ry;
-    double mx = (fabs(rx) + fabs((double)v->x) + 1.0) * 0x1p-44;
-    double my = (fabs(ry) + fabs((double)v->y) + 1.0) * 0x1p-44;
-    if (x - mx < b[0])
-        b[0] = x - mx;
-    if (y - my < b[1])
-        b[1] = y - my;
-    if (x + mx > b[2])
-        b[2] = x + mx;
-    if (y + my > b[3])
-        b[3] = y + my;
+    b[0] = rx < b[0] ? rx : b[0], b[1] = ry < b[1] ? ry : b[1];
+    b[2] = rx > b[2] ? rx : b[2], b[3] = ry > b[3] ? ry : b[3];
 }
 
 static int64_t clamp32(double x)
@@ -225,34 +217,40 @@ static int64_t clamp32(double x)
 void vt__tile_box(const struct vt_delaunay *dt, uint32_t v, int64_t box[4])
 {
     const struct vt__pt p = dt->pts[v];
-    double b[4] = { p.x, p.y, p.x, p.y };
+    double b[4] = { 0, 0, 0, 0 }, m; /* relative to v */
     int32_t e0 = dt->vedge[v], e = e0;
     do {
         uint32_t a = vt__org(dt, vt__he_next(e)), c = vt__org(dt, vt__he_prev(e));
         if (a == VT__INF || c == VT__INF) { /* a hull edge v-w: its midpoint */
             struct vt__pt w = dt->pts[a == VT__INF ? c : a];
-            box_add(b, &p, 0.5 * ((double)w.x - p.x), 0.5 * ((double)w.y - p.y));
+            box_add(b, 0.5 * ((double)w.x - p.x), 0.5 * ((double)w.y - p.y));
         } else {
             int64_t ux = (int64_t)dt->pts[a].x - p.x, uy = (int64_t)dt->pts[a].y - p.y;
             int64_t vx = (int64_t)dt->pts[c].x - p.x, vy = (int64_t)dt->pts[c].y - p.y;
-            double nx, ny, d;
+            double nx, ny, inv;
             if (ux > -(1 << 20) && ux < (1 << 20) && uy > -(1 << 20) && uy < (1 << 20) &&
                 vx > -(1 << 20) && vx < (1 << 20) && vy > -(1 << 20) && vy < (1 << 20)) {
                 int64_t uu = ux * ux + uy * uy, vv = vx * vx + vy * vy;
                 nx = (double)(vy * uu - uy * vv), ny = (double)(ux * vv - vx * uu);
-                d = (double)(2 * (ux * vy - uy * vx));
+                inv = 1.0 / (double)(2 * (ux * vy - uy * vx));
             } else {
                 __int128 uu = (__int128)ux * ux + (__int128)uy * uy;
                 __int128 vv = (__int128)vx * vx + (__int128)vy * vy;
                 nx = (double)(vy * uu - uy * vv), ny = (double)(ux * vv - vx * uu);
-                d = (double)(2 * ((__int128)ux * vy - (__int128)uy * vx));
+                inv = 1.0 / (double)(2 * ((__int128)ux * vy - (__int128)uy * vx));
             }
-            box_add(b, &p, nx / d, ny / d); /* d > 0: a CCW finite triangle */
+            box_add(b, nx * inv, ny * inv); /* a CCW finite triangle: inv > 0 */
         }
         e = vt__he_rot_ccw(dt, e);
     } while (e != e0);
-    box[0] = clamp32(floor(b[0])), box[1] = clamp32(floor(b[1]));
-    box[2] = clamp32(ceil(b[2])), box[3] = clamp32(ceil(b[3]));
+    /* each point within four roundings (2^-51 relative) of the truth, the shift back to
+     * v one more: the margin is far wider */
+    m = fabs(b[0]) > fabs(b[2]) ? fabs(b[0]) : fabs(b[2]);
+    m = fabs(b[1]) > m ? fabs(b[1]) : m;
+    m = fabs(b[3]) > m ? fabs(b[3]) : m;
+    m = (m + fabs((double)p.x) + fabs((double)p.y) + 1.0) * 0x1p-44;
+    box[0] = clamp32(floor(p.x + b[0] - m)), box[1] = clamp32(floor(p.y + b[1] - m));
+    box[2] = clamp32(ceil(p.x + b[2] + m)), box[3] = clamp32(ceil(p.y + b[3] + m));
 }
 
 /* Keep the part of polygon `in` (n vertices) where a*x + b*y <= c; result in `out`. */
