@@ -148,7 +148,7 @@ struct vt_hierarchy {
     vt_delaunay *dt;
     vt_samples *S;
     const uint32_t *own; /* S's owner and class arrays (samples_internal.h) */
-    const uint8_t *cls;
+    const uint16_t *cls;
     struct vt__pool *pool; /* Sibson evaluation, possibly on several threads */
     double *qxy, *qval;    /* scratch: positions and new values of a change set */
     size_t cap_q;
@@ -1097,7 +1097,7 @@ static int eval_grid(vt_hierarchy *h, const uint32_t *ks, size_t n,
             uint32_t k = ks[at + j];
             if (is_site(h, k)) /* at the end of oks, taken after the moves */
                 h->oks[c - 1 - ns++] = k;
-            else if (h->cls[k] == VT__CLS_INSIDE)
+            else if ((h->cls[k] & VT__CLS_MASK) == VT__CLS_INSIDE)
                 h->rks[nr++] = k;
             else
                 h->oks[no++] = k;

@@ -40,9 +40,9 @@ struct vt_samples {
     size_t gw, gh;
     uint32_t *bstart, *bidx;
     uint32_t *owner;
-    uint8_t *cls;   /* CLS_* per sample */
-    uint16_t *mark; /* per sample: the update (bits 2..15, modulo MARK_EPOCHS) that */
-    uint32_t epoch; /* owner-checked (bit 0) or reported (bit 1) it */
+    uint16_t *mark; /* per sample: its class (bits 0-1, CLS_*: cls_of), and the */
+    uint32_t epoch; /* update (bits 4-15, modulo MARK_EPOCHS) that owner-checked
+                              (bit 2) or reported (bit 3) it */
     uint32_t *changed, *moved, *prev;
     size_t nchanged, nmoved, cap_changed, cap_moved, cap_prev;
     uint32_t *sortbuf; /* radix-sort scratch for `changed` */
@@ -66,7 +66,6 @@ void vt_samples_destroy(vt_samples *S)
     vt__free(&al, S->bstart);
     vt__free(&al, S->bidx);
     vt__free(&al, S->owner);
-    vt__free(&al, S->cls);
     vt__free(&al, S->mark);
     vt__free(&al, S->changed);
     vt__free(&al, S->xtra);
@@ -119,14 +118,12 @@ static int alloc_common(const vt_delaunay *dt, size_t n, const struct vt_allocat
     S->al = al;
     S->n = n;
     S->owner = vt__alloc(&al, (n + 1) * sizeof *S->owner);
-    S->cls = vt__alloc(&al, n + 1);
     S->mark = vt__alloc(&al, (n + 1) * sizeof *S->mark);
-    if (!S->owner || !S->cls || !S->mark) {
+    if (!S->owner || !S->mark) {
         vt_samples_destroy(S);
         return VT_E_NOMEM;
     }
     vt__prefault(&al, S->owner, (n + 1) * sizeof *S->owner);
-    vt__prefault(&al, S->cls, n + 1);
     vt__prefault(&al, S->mark, (n + 1) * sizeof *S->mark);
     memset(S->mark, 0, (n + 1) * sizeof *S->mark);
     *out = S;
@@ -140,9 +137,19 @@ enum {
     CLS_NODATA = VT__CLS_NODATA
 };
 
+static inline int cls_of(const vt_samples *S, size_t k)
+{
+    return S->mark[k] & VT__CLS_MASK;
+}
+
+static inline void set_cls(vt_samples *S, size_t k, int c)
+{
+    S->mark[k] = (uint16_t)((S->mark[k] & ~VT__CLS_MASK) | (unsigned)c);
+}
+
 static int is_valid(const vt_samples *S, size_t k)
 {
-    return S->created ? S->cls[k] != CLS_NODATA : !(S->valid && !S->valid[k]);
+    return S->created ? cls_of(S, k) != CLS_NODATA : !(S->valid && !S->valid[k]);
 }
 
 /* Inside the hull, on its boundary (where Sibson is the 1-D limit along the hull
@@ -230,18 +237,20 @@ static int init_all(vt_samples *S, const vt_delaunay *dt)
         double x, y;
         int r;
         S->owner[i] = VT_NO_SITE;
-        S->cls[i] = CLS_NODATA;
+        set_cls(S, i, CLS_NODATA);
         if (!is_valid(S, i))
             continue;
         vt_samples_position(S, i, &x, &y);
         if (few) {
-            few_sample(dt, &fw, x, y, &S->owner[i], &S->cls[i]);
+            uint8_t c;
+            few_sample(dt, &fw, x, y, &S->owner[i], &c);
+            set_cls(S, i, c);
             continue;
         }
         if ((r = vt_delaunay_nearest(dt, x, y, hint, &S->owner[i])) != VT_OK)
             return r;
         hint = S->owner[i];
-        S->cls[i] = (uint8_t)classify(dt, x, y, &t);
+        set_cls(S, i, classify(dt, x, y, &t));
     }
     return VT_OK;
 }
@@ -374,22 +383,25 @@ static int push(const struct vt_allocator *al, uint32_t **arr, size_t *n, size_t
     return VT_OK;
 }
 
-/* 14 bits of epoch in a 2-byte mark: the marks are cleared once every 16383 updates
- * (one pass over 2 bytes per sample), 2 bytes per sample less than a 4-byte one. */
-#define MARK_SEEN 1u
-#define MARK_REP 2u
-#define MARK_EPOCHS (1u << 14)
+/* 12 bits of epoch in a sample's 2-byte word, beside its class: the marks are cleared
+ * once every 4095 updates (one pass over 2 bytes per sample, the classes kept), 3 bytes
+ * per sample less than a 4-byte stamp and a class byte. */
+#define MARK_SEEN 4u
+#define MARK_REP 8u
+#define MARK_SHIFT 4
+#define MARK_EPOCHS (1u << 12)
 
 /* Flag f of sample k set in this update? */
 static inline int marked(const vt_samples *S, uint32_t k, uint32_t f)
 {
-    return (S->mark[k] >> 2) == S->epoch && (S->mark[k] & f);
+    return (S->mark[k] >> MARK_SHIFT) == S->epoch && (S->mark[k] & f);
 }
 
 static inline void set_mark(vt_samples *S, uint32_t k, uint32_t f)
 {
     uint32_t m = S->mark[k];
-    S->mark[k] = (uint16_t)(((m >> 2) == S->epoch ? m : S->epoch << 2) | f);
+    uint32_t base = (m >> MARK_SHIFT) == S->epoch ? m : (m & VT__CLS_MASK) | S->epoch << MARK_SHIFT;
+    S->mark[k] = (uint16_t)(base | f);
 }
 
 /* Report sample k as changed (once per update). */
@@ -507,7 +519,7 @@ static int in_circle_fn(vt_samples *S, const vt_delaunay *dt, uint32_t site, con
     vt_samples_position(S, k, &qx, &qy);
     if (vt__incircle_q(dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]], qx, qy) <= 0)
         return VT_OK;
-    if (S->cls[k] == CLS_INSIDE && (r = report(S, k)) != VT_OK)
+    if (cls_of(S, k) == CLS_INSIDE && (r = report(S, k)) != VT_OK)
         return r;
     return check_owner(S, dt, site, k);
 }
@@ -579,7 +591,7 @@ static int grid_star(vt_samples *S, const vt_delaunay *dt, uint32_t site)
             int64_t c = sp[2 * i] > next ? sp[2 * i] : next;
             for (; c <= sp[2 * i + 1]; c++) {
                 uint32_t k = (uint32_t)(row * S->w + c);
-                if (S->cls[k] == CLS_INSIDE && !marked(S, k, MARK_REP)) { /* report(), inline */
+                if (cls_of(S, k) == CLS_INSIDE && !marked(S, k, MARK_REP)) { /* report(), inline */
                     set_mark(S, k, MARK_REP);
                     S->changed[S->nchanged++] = k;
                 }
@@ -613,7 +625,7 @@ static int on_segment_fn(vt_samples *S, const vt_delaunay *dt, uint32_t site, co
     if (!((qx - a.x) * ((double)b.x - a.x) + (qy - a.y) * ((double)b.y - a.y) > 0 &&
           (b.x - qx) * ((double)b.x - a.x) + (b.y - qy) * ((double)b.y - a.y) > 0))
         return VT_OK;
-    S->cls[k] = CLS_HULL;
+    set_cls(S, k, CLS_HULL);
     return report(S, k);
 }
 
@@ -627,7 +639,7 @@ static int at_site_fn(vt_samples *S, const vt_delaunay *dt, uint32_t site, const
     vt_samples_position(S, k, &qx, &qy);
     if (qx != dt->pts[site].x || qy != dt->pts[site].y)
         return VT_OK;
-    S->cls[k] = CLS_INSIDE; /* at a site: the class classify() gives, whatever the walk */
+    set_cls(S, k, CLS_INSIDE); /* at a site: the class classify() gives, whatever the walk */
     if ((r = report(S, k)) != VT_OK)
         return r;
     return check_owner(S, dt, site, k);
@@ -685,7 +697,8 @@ int vt_samples_update(vt_samples *S, const vt_delaunay *dt, uint32_t site, const
         return VT_E_INVALID;
     S->nchanged = S->nmoved = S->nxtra = 0;
     if (++S->epoch == MARK_EPOCHS) {
-        memset(S->mark, 0, (S->n + 1) * sizeof *S->mark);
+        for (k = 0; k <= S->n; k++)
+            S->mark[k] &= VT__CLS_MASK;
         S->epoch = 1;
     }
     if (dt->last_kind == 2) {
@@ -700,9 +713,9 @@ int vt_samples_update(vt_samples *S, const vt_delaunay *dt, uint32_t site, const
                 continue;
             vt_samples_position(S, k, &x, &y);
             c = classify(dt, x, y, &t);
-            if (c != S->cls[k] && c != CLS_OUTSIDE && (r = report(S, (uint32_t)k)) != VT_OK)
+            if (c != cls_of(S, k) && c != CLS_OUTSIDE && (r = report(S, (uint32_t)k)) != VT_OK)
                 return r;
-            S->cls[k] = (uint8_t)c;
+            set_cls(S, k, c);
             if ((r = owner_check(S, dt, site, (uint32_t)k, 0)) != VT_OK)
                 return r;
         }
@@ -763,9 +776,9 @@ const uint32_t *vt__samples_owners(const vt_samples *S)
     return S->owner;
 }
 
-const uint8_t *vt__samples_classes(const vt_samples *S)
+const uint16_t *vt__samples_classes(const vt_samples *S)
 {
-    return S->cls;
+    return S->mark;
 }
 
 void vt__samples_set_row_hook(vt_samples *S, void (*hook)(void *ctx, const uint32_t *ks, size_t n),

@@ -9,11 +9,14 @@
 /* Sample classes: strictly inside the hull or at a site (the 2-D interpolant), on a
  * hull edge (its 1-D limit), outside, no data. */
 enum { VT__CLS_INSIDE = 0, VT__CLS_HULL = 1, VT__CLS_OUTSIDE = 2, VT__CLS_NODATA = 3 };
+#define VT__CLS_MASK 3u
 
 /* The per-sample owner and class arrays [n], for loops that read millions of them:
- * owned by S, fixed for its lifetime, current as of the last create or update. */
+ * owned by S, fixed for its lifetime, current as of the last create or update.  A
+ * sample's class is the low bits of its word: classes[k] & VT__CLS_MASK (the other
+ * bits are the set's own). */
 const uint32_t *vt__samples_owners(const vt_samples *S);
-const uint8_t *vt__samples_classes(const vt_samples *S);
+const uint16_t *vt__samples_classes(const vt_samples *S);
 
 /* Grids: the change set of each later update is also handed out as it is found - the
  * samples strictly inside the new site's circumcircles and strictly inside the hull

@@ -123,7 +123,7 @@ static void check_raster(const char *name, uint32_t W, uint32_t H, uint32_t sx, 
     vt_samples *S;
     vt_sibson *sb;
     struct vt__nnr *r;
-    const uint8_t *cls;
+    const uint16_t *cls; /* the class: & VT__CLS_MASK */
     double *vals = calloc(4096, sizeof *vals), *one = malloc(W * H * sizeof *one);
     double *two = malloc(W * H * sizeof *two), *three = malloc(W * H * sizeof *three);
     double worst = 0, scale = 0;
@@ -166,7 +166,7 @@ static void check_raster(const char *name, uint32_t W, uint32_t H, uint32_t sx, 
         vals[id] = linear ? 3.0 + 0.25 * x - 0.5 * y : zf[rw * W + c];
         CHECK(vt_samples_update(S, dt, id, &ch, &nch, &mv, &pv, &nmv) == VT_OK, "%s: update", name);
         for (i = 0; i < nch; i++)
-            if (cls[ch[i]] == VT__CLS_INSIDE &&
+            if ((cls[ch[i]] & VT__CLS_MASK) == VT__CLS_INSIDE &&
                 !(ch[i] % W * sx == (uint32_t)x && ch[i] / W * sy == (uint32_t)y))
                 ks[n++] = ch[i];
         if (n == 0)
@@ -241,7 +241,7 @@ static void check_raster(const char *name, uint32_t W, uint32_t H, uint32_t sx, 
         for (k = 0; k < (size_t)W * H; k++) {
             int32_t x = (int32_t)(k % W * sx), y = (int32_t)(k / W * sy);
             uint32_t near;
-            if (cls[k] != VT__CLS_INSIDE)
+            if ((cls[k] & VT__CLS_MASK) != VT__CLS_INSIDE)
                 continue;
             vt_delaunay_nearest(dt, x, y, VT_NO_SITE, &near);
             vt_delaunay_site(dt, near, &corners[0], &corners[1]);

@@ -527,7 +527,7 @@ static void check_initial_owners(void)
         int64_t pts[2 * 32], hull[2 * 70];
         vt_delaunay *dt;
         vt_samples *S = NULL;
-        const uint8_t *cls;
+        const uint16_t *cls; /* the class: & VT__CLS_MASK */
         vt_delaunay_create(0, NULL, &dt);
         for (i = 0; i < nsite; i++) {
             int32_t x, y;
@@ -576,7 +576,7 @@ static void check_initial_owners(void)
             for (i = 0; i < ns; i++)
                 at |= pts[2 * i] == q[0] && pts[2 * i + 1] == q[1];
             want = out ? VT__CLS_OUTSIDE : on && !at ? VT__CLS_HULL : VT__CLS_INSIDE;
-            bad_c += cls[k] != want;
+            bad_c += (int)(cls[k] & VT__CLS_MASK) != want;
         }
         CHECK(bad_o == 0, "initial owners, %zu sites, rep %d: %zu differ from the nearest site", ns,
               rep, bad_o);
@@ -613,7 +613,7 @@ static void check_border_stars(void)
         int32_t corners[8], x, y;
         uint32_t *tri = NULL;
         const uint32_t *ch, *mv, *pv;
-        const uint8_t *cls;
+        const uint16_t *cls; /* the class: & VT__CLS_MASK */
         size_t nch, nmv, nt = 0, i, bad = 0, want = 0, got = 0;
         uint8_t *in = calloc((size_t)W * H, 1);
         vt_delaunay *dt;
@@ -647,7 +647,7 @@ static void check_border_stars(void)
             int64_t qx = k % W, qy = k / W;
             int inside = 0;
             size_t t;
-            if (cls[k] != VT__CLS_INSIDE || (qx == x && qy == y))
+            if ((cls[k] & VT__CLS_MASK) != VT__CLS_INSIDE || (qx == x && qy == y))
                 continue; /* the interior part only: not at the site, not on the hull */
             for (t = 0; t < nt && !inside; t++) {
                 int32_t p[3][2];
