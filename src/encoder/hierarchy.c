@@ -3,9 +3,10 @@
  *
  * State per sample: its value f, its current error e = f - Sibson(q), and (scattered
  * samples) its links in the doubly linked list of its tile; a grid tile's samples are
- * found in the box of its Voronoi tile instead (titer).  Per site: its value, its sample, and the
- * slot of its tile record (fixed-point sum of squared errors, sample count, the index
- * of the sample with the largest |error|) while the tile holds more than its site.
+ * found in the box of its Voronoi tile instead (titer).  Per site: the slot of its tile
+ * record (fixed-point sum of squared errors, sample count, the index of the sample
+ * with the largest |error|) while the tile holds more than its site; scattered sites
+ * also their value and sample (a grid site's are those of the sample it lies on).
  * Tiles only lose samples to newer ones, so a tile down to its site stays so: its
  * record (count 1, its site's squared error, no maximum) is implied and its slot goes
  * back - most sites' late in a run (tile_free).  Two indexed max-heaps order the
@@ -209,20 +210,11 @@ static inline int is_site(const vt_hierarchy *h, size_t k)
     return (h->flag[k] & FLAG_SITE) != 0;
 }
 
-/* The sample where grid site s lies. */
-static inline uint32_t grid_sample_of(const vt_hierarchy *h, uint32_t s)
-{
-    struct vt__pt p = h->dt->pts[s];
-    if (h->sx == 1 && h->sy == 1)
-        return (uint32_t)p.y * h->w + (uint32_t)p.x;
-    return (uint32_t)p.y / h->sy * h->w + (uint32_t)p.x / h->sx;
-}
-
 /* Site s's sample.  A grid's sites keep no list of them while their triangulation
  * says where they lie (4 bytes per site less). */
 static inline uint32_t sample_of(const vt_hierarchy *h, uint32_t s)
 {
-    return h->site_sample ? h->site_sample[s] : grid_sample_of(h, s);
+    return h->site_sample ? h->site_sample[s] : vt__grid_sample(h->dt, s, h->w, h->sx, h->sy);
 }
 
 /* Where the evaluators read the site values (values.h): a grid's from its samples. */
@@ -235,14 +227,10 @@ static inline struct vt__values values_of(const vt_hierarchy *h)
     return vs;
 }
 
-/* Site s's value: its height, quantised (round half to even - nearbyint in the
- * default rounding mode - which the decoder reproduces exactly). */
+/* Site s's value: its sample's height, quantised (vt__quantise). */
 static inline double site_value(const vt_hierarchy *h, uint32_t s)
 {
-    if (!h->grid)
-        return h->vals[s];
-    return h->quant > 0 ? h->quant * nearbyint(fz(h, sample_of(h, s)) / h->quant)
-                        : fz(h, sample_of(h, s));
+    return h->grid ? vt__quantise(h->quant, fz(h, sample_of(h, s))) : h->vals[s];
 }
 
 static void set_err(vt_hierarchy *h, const char *fmt, ...)
@@ -422,9 +410,10 @@ static void heap_fix(vt_hierarchy *h, int which, uint32_t s)
  * other comes right after it.  (Scattered samples only: see titer.) */
 static void list_link(vt_hierarchy *h, uint32_t s, uint32_t k)
 {
-    uint32_t a = sample_of(h, s);
+    uint32_t a;
     if (!h->next)
         return;
+    a = sample_of(h, s);
     if (k == a) {
         h->prev[k] = h->next[k] = NONE;
         return;
@@ -674,10 +663,8 @@ static int add_site(vt_hierarchy *h, uint32_t s, uint32_t k)
     int r;
     if ((r = grow_sites(h, (size_t)s + 1)) != VT_OK)
         return r;
-    /* quantised heights (round half to even: nearbyint in the default rounding mode,
-     * which the decoder reproduces exactly) */
-    if (!h->grid) {
-        h->vals[s] = h->quant > 0 ? h->quant * nearbyint(fz(h, k) / h->quant) : fz(h, k);
+    if (!h->grid) { /* (a grid's are where the site lies: sample_of, site_value) */
+        h->vals[s] = vt__quantise(h->quant, fz(h, k));
         h->site_sample[s] = k;
     }
     h->flag[k] |= FLAG_SITE;
@@ -1756,7 +1743,7 @@ int vt_hierarchy_trim(vt_hierarchy *h)
         if (!(h->site_sample = vt__alloc(&h->al, (h->nsites + 1) * sizeof *h->site_sample)))
             return VT_E_NOMEM;
         for (i = 0; i < h->nsites; i++)
-            h->site_sample[i] = grid_sample_of(h, (uint32_t)i);
+            h->site_sample[i] = vt__grid_sample(h->dt, (uint32_t)i, h->w, h->sx, h->sy);
     }
     h->trim_linf = global_linf_const(h); /* the queues it is found in go */
     release_work(h);

@@ -25,26 +25,32 @@ struct vt__values {
     double quant;          /* > 0: heights rounded to multiples of this */
 };
 
-/* The sample grid site v lies on. */
-static inline uint32_t vt__values_sample(const struct vt__values *vs, uint32_t v)
+/* The sample of a w-column grid (sample (c, r) at lattice point (c*sx, r*sy)) that
+ * site v of dt lies on. */
+static inline uint32_t vt__grid_sample(const vt_delaunay *dt, uint32_t v, uint32_t w, uint32_t sx,
+                                       uint32_t sy)
 {
-    struct vt__pt p = vs->dt->pts[v];
-    if (vs->sx == 1 && vs->sy == 1)
-        return (uint32_t)p.y * vs->w + (uint32_t)p.x;
-    return (uint32_t)p.y / vs->sy * vs->w + (uint32_t)p.x / vs->sx;
+    struct vt__pt p = dt->pts[v];
+    if (sx == 1 && sy == 1)
+        return (uint32_t)p.y * w + (uint32_t)p.x;
+    return (uint32_t)p.y / sy * w + (uint32_t)p.x / sx;
 }
 
-/* The value of a height as a site carries it. */
-static inline double vt__values_quantise(const struct vt__values *vs, double f)
+/* Height f as a site carries it: rounded to a multiple of step quant > 0 (round half
+ * to even: nearbyint in the default rounding mode, which the decoder reproduces), or
+ * as it is (quant 0).  The one definition: the encoder's site values and the value
+ * source must agree bit for bit. */
+static inline double vt__quantise(double quant, double f)
 {
-    return vs->quant > 0 ? vs->quant * nearbyint(f / vs->quant) : f;
+    return quant > 0 ? quant * nearbyint(f / quant) : f;
 }
 
 static inline double vt__value(const struct vt__values *vs, uint32_t v)
 {
     if (vs->d)
         return vs->d[v];
-    return vt__values_quantise(vs, (double)vs->fg[vt__values_sample(vs, v)]);
+    return vt__quantise(vs->quant,
+                        (double)vs->fg[vt__grid_sample(vs->dt, v, vs->w, vs->sx, vs->sy)]);
 }
 
 /* vt_sibson_value (one value per site) over a value source: the same sum in the same
