@@ -30,11 +30,8 @@ struct vt_samples {
     struct vt_allocator al;
     size_t n;
     int grid;
-    uint32_t w, h;        /* grid */
-    uint32_t sx, sy;      /* grid: sample (c, r) lies at lattice (c*sx, r*sy) */
-    const uint8_t *valid; /* the caller's no-data mask during creation (may be NULL); then
-                             the class says it (CLS_NODATA): no copy */
-    int created;
+    uint32_t w, h;       /* grid */
+    uint32_t sx, sy;     /* grid: sample (c, r) lies at lattice (c*sx, r*sy) */
     double *xy;          /* scattered [2n] */
     double bx0, by0, bs; /* bucket grid origin and size */
     size_t gw, gh;
@@ -98,11 +95,12 @@ void vt_samples_position(const vt_samples *S, size_t i, double *x, double *y)
     }
 }
 
-static int alloc_common(const vt_delaunay *dt, size_t n, const struct vt_allocator *alloc,
-                        vt_samples **out)
+static int alloc_common(const vt_delaunay *dt, size_t n, const uint8_t *valid,
+                        const struct vt_allocator *alloc, vt_samples **out)
 {
     struct vt_allocator al;
     vt_samples *S;
+    size_t k;
     if (!dt || !out)
         return VT_E_INVALID;
     *out = NULL;
@@ -126,6 +124,9 @@ static int alloc_common(const vt_delaunay *dt, size_t n, const struct vt_allocat
     vt__prefault(&al, S->owner, (n + 1) * sizeof *S->owner);
     vt__prefault(&al, S->mark, (n + 1) * sizeof *S->mark);
     memset(S->mark, 0, (n + 1) * sizeof *S->mark);
+    for (k = 0; valid && k < n; k++) /* the no-data mask, kept as a class (no copy) */
+        if (!valid[k])
+            S->mark[k] = VT__CLS_NODATA;
     *out = S;
     return VT_OK;
 }
@@ -149,7 +150,7 @@ static inline void set_cls(vt_samples *S, size_t k, int c)
 
 static int is_valid(const vt_samples *S, size_t k)
 {
-    return S->created ? cls_of(S, k) != CLS_NODATA : !(S->valid && !S->valid[k]);
+    return cls_of(S, k) != CLS_NODATA;
 }
 
 /* Inside the hull, on its boundary (where Sibson is the 1-D limit along the hull
@@ -237,7 +238,6 @@ static int init_all(vt_samples *S, const vt_delaunay *dt)
         double x, y;
         int r;
         S->owner[i] = VT_NO_SITE;
-        set_cls(S, i, CLS_NODATA);
         if (!is_valid(S, i))
             continue;
         vt_samples_position(S, i, &x, &y);
@@ -270,15 +270,13 @@ int vt_samples_create_grid_scaled(const vt_delaunay *dt, uint32_t w, uint32_t h,
     if (w == 0 || h == 0 || sx == 0 || sy == 0 || (uint64_t)w * h >= UINT32_MAX ||
         (uint64_t)(w - 1) * sx > VT_COORD_MAX || (uint64_t)(h - 1) * sy > VT_COORD_MAX)
         return VT_E_INVALID;
-    if ((r = alloc_common(dt, (size_t)w * h, alloc, &S)) != VT_OK)
+    if ((r = alloc_common(dt, (size_t)w * h, valid, alloc, &S)) != VT_OK)
         return r;
     S->grid = 1, S->w = w, S->h = h, S->sx = sx, S->sy = sy;
-    S->valid = valid;
     if ((r = init_all(S, dt)) != VT_OK) {
         vt_samples_destroy(S);
         return r;
     }
-    S->valid = NULL, S->created = 1;
     *out = S;
     return VT_OK;
 }
@@ -297,12 +295,11 @@ int vt_samples_create(const vt_delaunay *dt, size_t n, const double *xy, const u
         if ((r = vt__query_check(&x, &y)) != VT_OK)
             return r;
     }
-    if ((r = alloc_common(dt, n, alloc, &S)) != VT_OK)
+    if ((r = alloc_common(dt, n, valid, alloc, &S)) != VT_OK)
         return r;
     S->xy = vt__alloc(&S->al, (2 * n + 1) * sizeof *S->xy);
     if (!S->xy)
         goto nomem;
-    S->valid = valid;
     for (i = 0; i < 2 * n; i++)
         S->xy[i] = vt__query_coord(xy[i]);
     minx = maxx = n ? S->xy[0] : 0;
@@ -353,7 +350,6 @@ int vt_samples_create(const vt_delaunay *dt, size_t n, const double *xy, const u
         vt_samples_destroy(S);
         return r;
     }
-    S->valid = NULL, S->created = 1;
     *out = S;
     return VT_OK;
 nomem:
