@@ -12,6 +12,13 @@ add_test(NAME geo COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/geo_test.sh
 # PNG previews and plots (render, plot, report --plot), checked with python3 (zlib, xml)
 add_test(NAME render COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/render_test.sh
   $<TARGET_FILE:voroterra_cli> $<TARGET_FILE:vt_datagen_cli>)
+# The whole encoder against the paper's loop by brute force (tests/reference/
+# paper_variants.c: polygon clipping, no shared code): same insertions, same errors
+add_executable(paper_variants reference/paper_variants.c)
+target_link_libraries(paper_variants PRIVATE m)
+target_compile_options(paper_variants PRIVATE ${VT_WARNINGS})
+add_test(NAME paper_loop COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/paper_loop_test.sh
+  $<TARGET_FILE:voroterra_cli> $<TARGET_FILE:vt_datagen_cli> $<TARGET_FILE:paper_variants>)
 # Conformance streams (docs/FORMAT.md): valid goldens through the CLI (byte-identical
 # re-encoding, decode, report), damaged ones through the library and the CLI.
 add_executable(golden_errors golden/golden_errors.c)
