@@ -51,7 +51,6 @@ typedef struct {
 static int W, H, nsites;
 static pt *site;
 static double *site_z;
-static const float *grid;
 static double bx0, bx1, by0, by1; /* the clipping box */
 static int clipped;
 
@@ -232,17 +231,12 @@ int main(int argc, char **argv)
         paper = strcmp(argv[a], "paper") ? paper : 1;
         seq = strcmp(argv[a], "--seq") ? seq : 1;
     }
+    if (W < 2 || H < 2 || ntiles < 4 || (double)W * H > 1e8) {
+        fprintf(stderr, "paper_variants: need W, H >= 2 and TILES >= 4\n");
+        return 2;
+    }
     N = W * H;
     g = malloc(sizeof(float) * N);
-    if (!(f = fopen(argv[1], "rb")) || fread(g, 4, N, f) != (size_t)N) {
-        fprintf(stderr, "%s: cannot read %d floats\n", argv[1], N);
-        return 1;
-    }
-    fclose(f);
-    grid = g;
-    bx0 = 0, bx1 = W - 1, by0 = -(H - 1), by1 = 0;
-    if (!clipped)
-        bx0 -= 1e6, bx1 += 1e6, by0 -= 1e6, by1 += 1e6;
     site = malloc(sizeof(pt) * (ntiles + 4));
     site_z = malloc(sizeof(double) * (ntiles + 4));
     ssum = malloc(sizeof(double) * (ntiles + 4));
@@ -251,6 +245,24 @@ int main(int argc, char **argv)
     adjacent = calloc(ntiles + 4, 1);
     val = malloc(sizeof(double) * N), reach = malloc(sizeof(double) * N);
     own = calloc(N, sizeof(int)), is_site = calloc(N, 1);
+    if (!g || !site || !site_z || !ssum || !key || !cnt || !adjacent || !val || !reach || !own ||
+        !is_site) {
+        fprintf(stderr, "paper_variants: out of memory\n");
+        return 1;
+    }
+    if (!(f = fopen(argv[1], "rb")) || fread(g, 4, N, f) != (size_t)N) {
+        fprintf(stderr, "%s: cannot read %d floats\n", argv[1], N);
+        return 1;
+    }
+    fclose(f);
+    for (i = 0; i < N; i++)
+        if (isnan(g[i])) {
+            fprintf(stderr, "%s: sample %d is NaN (no-data is not supported here)\n", argv[1], i);
+            return 1;
+        }
+    bx0 = 0, bx1 = W - 1, by0 = -(H - 1), by1 = 0;
+    if (!clipped)
+        bx0 -= 1e6, bx1 += 1e6, by0 -= 1e6, by1 += 1e6;
     for (i = 0; i < N; i++) {
         mn = g[i] < mn ? g[i] : mn;
         mx = g[i] > mx ? g[i] : mx;
@@ -319,5 +331,7 @@ int main(int argc, char **argv)
                 val[i] = sibson(q, &reach[i]);
         }
     }
+    free(g), free(site), free(site_z), free(ssum), free(key), free(cnt), free(adjacent);
+    free(val), free(reach), free(own), free(is_site);
     return 0;
 }
