@@ -9,7 +9,8 @@
  *     that the text of "Terrain Modeling using Voronoi Hierarchies" leaves open as
  *     switches, to see which of them move E2 towards the paper's Table 1.
  *
- *   paper_variants GRID.f32 W H TILES [clip|noclip] [l2|l2sum] [exact|paper] [--seq]
+ *   paper_variants GRID.f32 W H TILES [clip|noclip] [l2|l2sum] [exact|paper]
+ *                  [ties=older|ties=newer] [--seq]
  *
  * GRID.f32 is W x H little-endian float32 heights without NaN, row 0 north; sample
  * (row r, col c) lies at (c, -r), as in ../shared/data.  Default: clip l2 exact.
@@ -25,6 +26,8 @@
  * l2 / l2sum: the tile with the largest mean / sum of squared errors.
  * exact / paper: every tile's residual is current at selection (voroterra), or only
  *         the new tile's and its Voronoi neighbours' are refreshed (step (iv)).
+ * ties=older / ties=newer: a sample equidistant from two sites belongs to the older /
+ *         the newer one, instead of voroterra's rule (the smaller column, then row).
  * --seq:  print each inserted site as "site X Y Z".
  *
  * Values are never stale, whatever the update rule: a sample is re-evaluated whenever
@@ -53,6 +56,7 @@ static pt *site;
 static double *site_z;
 static double bx0, bx1, by0, by1; /* the clipping box */
 static int clipped;
+static int ties; /* nearest-site ties: 0 voroterra's (lattice order), 1 older, 2 newer */
 
 /* Keep the part of convex polygon in[] with a*x + b*y <= c.  lab[i] names the
  * constraint of edge (in[i], in[i+1]) (a site id, or -1 for the box); the new edge
@@ -198,6 +202,8 @@ static int nearer(pt q, int a, int b)
     double db = (site[b].x - q.x) * (site[b].x - q.x) + (site[b].y - q.y) * (site[b].y - q.y);
     if (da != db)
         return da < db;
+    if (ties != 0) /* ties to the older (1) or the newer (2) site: ids are insertion order */
+        return ties == 1 ? a < b : a > b;
     if (site[a].x != site[b].x)
         return site[a].x < site[b].x;
     return site[a].y > site[b].y; /* y = -row: the smaller row */
@@ -220,7 +226,7 @@ int main(int argc, char **argv)
     if (argc < 5) {
         fprintf(stderr,
                 "usage: %s GRID.f32 W H TILES [clip|noclip] [l2|l2sum] "
-                "[exact|paper] [--seq]\n",
+                "[exact|paper] [ties=older|ties=newer] [--seq]\n",
                 argv[0]);
         return 2;
     }
@@ -230,6 +236,8 @@ int main(int argc, char **argv)
         sum_rule = strcmp(argv[a], "l2sum") ? sum_rule : 1;
         paper = strcmp(argv[a], "paper") ? paper : 1;
         seq = strcmp(argv[a], "--seq") ? seq : 1;
+        ties = strcmp(argv[a], "ties=older") ? ties : 1;
+        ties = strcmp(argv[a], "ties=newer") ? ties : 2;
     }
     if (W < 2 || H < 2 || ntiles < 4 || (double)W * H > 1e8) {
         fprintf(stderr, "paper_variants: need W, H >= 2 and TILES >= 4\n");
