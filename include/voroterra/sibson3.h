@@ -56,10 +56,11 @@ VT_API void vt_sibson3_destroy(vt_sibson3 *s);
  *   ids OUT [cap] natural neighbours, in lattice (x, y, z) order;  w OUT [cap] their
  *   weights (sum 1); *n OUT their number (always set when the status is VT_OK or
  *   VT_E_DST_TOO_SMALL).
- * Accuracy: double-precision volumes.  A query strictly inside the hull but extremely
- * close to its boundary can have a needle-shaped cell too long for them, and lose
- * linear precision (an open defect: docs/DELAUNAY3.md); on the boundary itself the
- * closed-form limit is used.
+ * Accuracy: double-precision volumes.  On the boundary itself the closed-form limit
+ * is used.  A query strictly inside the hull but within 2^-20 of a hull facet (relative
+ * to its size), whose own needle-shaped cell reproduces it worse than 2^-40, gets that
+ * limit at its projection instead if it reproduces the query better
+ * (docs/DELAUNAY3.md).
  * @return VT_OK, VT_E_OUTSIDE, VT_E_DEGENERATE (fewer than 4 non-coplanar sites),
  *         VT_E_NONFINITE, VT_E_RANGE (a coordinate beyond 2^40), VT_E_DST_TOO_SMALL,
  *         VT_E_NOMEM, VT_E_INVALID, VT_E_CHECK.

@@ -44,6 +44,9 @@ struct vt_sibson3 {
     size_t cap_pg;
     uint8_t *adj; /* [nn * nn] neighbours i, j share a conflict simplex */
     size_t cap_adj;
+    uint32_t *nn2; /* a saved result (compute: its own cell's, while the limit is tried) */
+    double *wt2;
+    size_t cap_nn2, cap_wt2;
 };
 
 int vt_sibson3_create(const vt_delaunay3 *dt, const struct vt_allocator *alloc, vt_sibson3 **out)
@@ -79,6 +82,8 @@ void vt_sibson3_destroy(vt_sibson3 *s)
     vt3__poly_free(&al, &s->part);
     vt__free(&al, s->pg);
     vt__free(&al, s->adj);
+    vt__free(&al, s->nn2);
+    vt__free(&al, s->wt2);
     vt__free(&al, s);
 }
 
@@ -349,9 +354,54 @@ static uint32_t across(const vt_delaunay3 *dt, uint32_t g, int k, int *coplanar)
     return h;
 }
 
+/* q strictly inside the hull but this close to a hull plane, relative to the hull
+ * triangle's longest edge, may take the boundary limit instead of its own cell (compute,
+ * below, says when and why); near an edge of the polytope, relative to the edge's
+ * length, the edge's 1-D limit. */
+#define NEAR_FACET 0x1p-20
+
+/* The 1-D limit on edge k of hull triangle g (between its sites v[k+1], v[k+2]):
+ * linear interpolation at q's projection on the edge, clamped to it. */
+static int edge_limit(vt_sibson3 *s, uint32_t g, int k, struct vt3__q q, size_t *n)
+{
+    const vt_delaunay3 *dt = s->dt;
+    uint32_t a = dt->tet[g].v[(k + 1) % 3], b = dt->tet[g].v[(k + 2) % 3];
+    struct vt3__pt pa, pb;
+    double org[3], qf[3], ab[3], aq[3], t;
+    if (cmp_site(dt, b, a) < 0) {
+        uint32_t x = a;
+        a = b, b = x;
+    }
+    org[0] = nearbyint(q.x), org[1] = nearbyint(q.y), org[2] = nearbyint(q.z);
+    qf[0] = q.x - org[0], qf[1] = q.y - org[1], qf[2] = q.z - org[2];
+    pa = dt->pts[a], pb = dt->pts[b];
+    ab[0] = (double)pb.x - pa.x, ab[1] = (double)pb.y - pa.y, ab[2] = (double)pb.z - pa.z;
+    aq[0] = qf[0] - (pa.x - org[0]), aq[1] = qf[1] - (pa.y - org[1]),
+    aq[2] = qf[2] - (pa.z - org[2]);
+    t = (aq[0] * ab[0] + aq[1] * ab[1] + aq[2] * ab[2]) /
+        (ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2]);
+    t = t < 0 ? 0 : t > 1 ? 1 : t;
+    s->nn[0] = a, s->wt[0] = 1.0 - t;
+    s->nn[1] = b, s->wt[1] = t;
+    *n = 2;
+    return VT_OK;
+}
+
+/* dist(q, line of edge k of hull triangle g) / the edge's length < NEAR_FACET? */
+static int near_edge(const vt_delaunay3 *dt, uint32_t g, int k, struct vt3__q q)
+{
+    struct vt3__pt pa = dt->pts[dt->tet[g].v[(k + 1) % 3]], pb = dt->pts[dt->tet[g].v[(k + 2) % 3]];
+    double ab[3] = { (double)pb.x - pa.x, (double)pb.y - pa.y, (double)pb.z - pa.z };
+    double aq[3] = { q.x - pa.x, q.y - pa.y, q.z - pa.z };
+    double c[3] = { ab[1] * aq[2] - ab[2] * aq[1], ab[2] * aq[0] - ab[0] * aq[2],
+                    ab[0] * aq[1] - ab[1] * aq[0] };
+    double l2 = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2];
+    return sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) / l2 < NEAR_FACET;
+}
+
 /* Coordinates of q on the hull boundary, in the plane of hull triangle g0 (q coplanar
  * with it and inside the closed hull). */
-static int on_hull(vt_sibson3 *s, struct vt3__q q, uint32_t g0, size_t *n)
+static int on_hull(vt_sibson3 *s, struct vt3__q q, uint32_t g0, int in_plane, size_t *n)
 {
     const vt_delaunay3 *dt = s->dt;
     const struct vt_allocator *al = &s->al;
@@ -371,9 +421,12 @@ static int on_hull(vt_sibson3 *s, struct vt3__q q, uint32_t g0, size_t *n)
                 break;
         if (k == 3)
             break;
-        g = across(dt, g, k, &cop);
-        if (!cop)
-            return VT_E_CHECK;
+        {
+            uint32_t h = across(dt, g, k, &cop);
+            if (!cop) /* q beyond an edge of the polytope: only near it, off the plane */
+                return !in_plane && near_edge(dt, g, k, q) ? edge_limit(s, g, k, q, n) : VT_E_CHECK;
+            g = h;
+        }
     }
     memcpy(ref, dt->tet[g].v, sizeof ref);
     for (k = 0; k < 3; k++) {
@@ -387,31 +440,16 @@ static int on_hull(vt_sibson3 *s, struct vt3__q q, uint32_t g0, size_t *n)
     org[0] = nearbyint(q.x), org[1] = nearbyint(q.y), org[2] = nearbyint(q.z);
     qf[0] = q.x - org[0], qf[1] = q.y - org[1], qf[2] = q.z - org[2];
 
-    /* 2. on an edge of the polytope: the 1-D limit between the edge's two sites */
+    /* 2. on an edge of the polytope: the 1-D limit between the edge's two sites.  Off
+     * the plane (q just inside it), on the plane through such an edge and the apex
+     * behind g: the 1-D limit only near the edge, else q's projection is inside the face
+     * and the face's limit below applies. */
     for (k = 0; k < 3; k++) {
         if (edge_side(dt, g, k, q) != 0)
             continue;
         across(dt, g, k, &cop);
-        if (!cop) {
-            uint32_t a = ref[(k + 1) % 3], b = ref[(k + 2) % 3];
-            struct vt3__pt pa, pb;
-            double ab[3], aq[3], t;
-            if (cmp_site(dt, b, a) < 0) {
-                uint32_t x = a;
-                a = b, b = x;
-            }
-            pa = dt->pts[a], pb = dt->pts[b];
-            ab[0] = (double)pb.x - pa.x, ab[1] = (double)pb.y - pa.y, ab[2] = (double)pb.z - pa.z;
-            aq[0] = qf[0] - (pa.x - org[0]), aq[1] = qf[1] - (pa.y - org[1]),
-            aq[2] = qf[2] - (pa.z - org[2]);
-            t = (aq[0] * ab[0] + aq[1] * ab[1] + aq[2] * ab[2]) /
-                (ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2]);
-            t = t < 0 ? 0 : t > 1 ? 1 : t;
-            s->nn[0] = a, s->wt[0] = 1.0 - t;
-            s->nn[1] = b, s->wt[1] = t;
-            *n = 2;
-            return VT_OK;
-        }
+        if (!cop && (in_plane || near_edge(dt, g, k, q)))
+            return edge_limit(s, g, k, q, n);
     }
 
     /* 3. the 2-D conflict region on the coplanar hull triangles, breadth first; boundary
@@ -567,6 +605,80 @@ static int on_hull(vt_sibson3 *s, struct vt3__q q, uint32_t g0, size_t *n)
     return stolen_parts(s, s->pg, nn, n);
 }
 
+/* Near a hull facet q's cell is a needle reaching about L^2 / dist beyond it (the
+ * circumcentre of q and the triangle), and its double-precision volumes can lose most
+ * of their accuracy: 1.21 of linear precision at a 65,535 scale for dist / L = 5.7e-13
+ * next to a nearly flat tetrahedron (the fuzz find of 2026-12-13), while on an
+ * axis-aligned face dist = 1e-13 of the scale costs only 7e-10 of it.  The boundary
+ * limit is off by about the distance itself.  So compute() measures rather than
+ * guesses: when q is within NEAR_FACET of a hull plane and its own coordinates
+ * reproduce q worse than LIN_TOL of the facet triangle's longest edge, the limit on
+ * that facet is computed too, and whichever reproduces q better is returned (both are
+ * canonical, so the choice is too). */
+#define LIN_TOL 0x1p-40
+
+/* max_axis |sum w_i p_i - q| of the coordinates in s->nn, s->wt [n]. */
+static double lin_residual(const vt_sibson3 *s, struct vt3__q q, size_t n)
+{
+    double l[3] = { 0, 0, 0 };
+    size_t i;
+    for (i = 0; i < n; i++) {
+        struct vt3__pt p = s->dt->pts[s->nn[i]];
+        l[0] += s->wt[i] * p.x, l[1] += s->wt[i] * p.y, l[2] += s->wt[i] * p.z;
+    }
+    return fmax(fabs(l[0] - q.x), fmax(fabs(l[1] - q.y), fabs(l[2] - q.z)));
+}
+
+/* q's own coordinates are in s->nn, s->wt [*n] (or failed with `st`), q is near hull
+ * facet g of longest edge len: the limit on it instead, if it reproduces q better. */
+static int prefer_limit(vt_sibson3 *s, struct vt3__q q, uint32_t g, double len, int st, size_t *n)
+{
+    double own = st == VT_OK ? lin_residual(s, q, *n) : INFINITY;
+    size_t m = *n, ml;
+    int r;
+    if (st != VT_OK && st != VT_E_CHECK)
+        return st;
+    if (own <= LIN_TOL * len)
+        return VT_OK;
+    if (st == VT_OK) { /* keep q's own result while the limit is tried */
+        if ((r = vt__grow(&s->al, (void **)&s->nn2, &s->cap_nn2, m, sizeof *s->nn2)) != VT_OK ||
+            (r = vt__grow(&s->al, (void **)&s->wt2, &s->cap_wt2, m, sizeof *s->wt2)) != VT_OK)
+            return r;
+        memcpy(s->nn2, s->nn, m * sizeof *s->nn), memcpy(s->wt2, s->wt, m * sizeof *s->wt);
+    }
+    r = on_hull(s, q, g, 0, &ml);
+    if (r == VT_OK && lin_residual(s, q, ml) < own) {
+        *n = ml;
+        return VT_OK;
+    }
+    if (r != VT_OK && r != VT_E_CHECK)
+        return r;
+    if (st != VT_OK)
+        return st;
+    memcpy(s->nn, s->nn2, m * sizeof *s->nn), memcpy(s->wt, s->wt2, m * sizeof *s->wt);
+    *n = m;
+    return VT_OK;
+}
+
+/* dist(q, plane of hull triangle a b c) / its longest edge, in double precision (an
+ * estimate: the switch above needs no exactness). */
+static double facet_nearness(struct vt3__pt a, struct vt3__pt b, struct vt3__pt c, struct vt3__q q,
+                             double *len)
+{
+    double ab[3] = { (double)b.x - a.x, (double)b.y - a.y, (double)b.z - a.z };
+    double ac[3] = { (double)c.x - a.x, (double)c.y - a.y, (double)c.z - a.z };
+    double bc[3] = { ac[0] - ab[0], ac[1] - ab[1], ac[2] - ab[2] };
+    double nv[3] = { ab[1] * ac[2] - ab[2] * ac[1], ab[2] * ac[0] - ab[0] * ac[2],
+                     ab[0] * ac[1] - ab[1] * ac[0] };
+    double dq = nv[0] * (q.x - a.x) + nv[1] * (q.y - a.y) + nv[2] * (q.z - a.z);
+    double ln = sqrt(nv[0] * nv[0] + nv[1] * nv[1] + nv[2] * nv[2]);
+    double l2 = fmax(ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2],
+                     fmax(ac[0] * ac[0] + ac[1] * ac[1] + ac[2] * ac[2],
+                          bc[0] * bc[0] + bc[1] * bc[1] + bc[2] * bc[2]));
+    *len = sqrt(l2);
+    return fabs(dq) / ln / *len;
+}
+
 /* The coordinates of the normalised query q into s->nn[0..*n) and s->wt[0..*n). */
 static int compute(vt_sibson3 *s, struct vt3__q q, size_t *n)
 {
@@ -574,7 +686,8 @@ static int compute(vt_sibson3 *s, struct vt3__q q, size_t *n)
     const struct vt_allocator *al = &s->al;
     uint32_t t, start;
     size_t nl = 0, nb = 0, nn = 0, i, seen = 1;
-    double org[3], qf[3], lo[3], hi[3];
+    double org[3], qf[3], lo[3], hi[3], near = NEAR_FACET, flen = 0;
+    uint32_t facet = VT3__NONE; /* the hull triangle q is nearest to, below NEAR_FACET */
     int r, k;
 
     *n = 0;
@@ -621,7 +734,15 @@ static int compute(vt_sibson3 *s, struct vt3__q q, size_t *n)
                     if (o > 0)
                         return VT_E_OUTSIDE;
                     if (o == 0)
-                        return on_hull(s, q, u, n);
+                        return on_hull(s, q, u, 1, n);
+                    {
+                        double len, d = facet_nearness(dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]],
+                                                       q, &len);
+                        /* the nearest plane (ties: the first found; coplanar triangles
+                         * give the same limit, whichever on_hull starts from) */
+                        if (d < near)
+                            near = d, facet = u, flen = len;
+                    }
                     st = 2;
                 } else {
                     st = vt3__insphere_q(dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]], dt->pts[v[3]],
@@ -702,7 +823,8 @@ static int compute(vt_sibson3 *s, struct vt3__q q, size_t *n)
         s->pg[3 * i] = p.x - org[0], s->pg[3 * i + 1] = p.y - org[1],
                   s->pg[3 * i + 2] = p.z - org[2];
     }
-    return stolen_parts(s, s->pg, nn, n);
+    r = stolen_parts(s, s->pg, nn, n);
+    return facet == VT3__NONE ? r : prefer_limit(s, q, facet, flen, r, n);
 }
 
 int vt_sibson3_coords(vt_sibson3 *s, double x, double y, double z, uint32_t *ids, double *w,

@@ -809,11 +809,88 @@ static void test_sibson_hull(void)
     free(xyz);
 }
 
+/* Queries strictly inside the hull but very close to a facet (tests/fuzz/known had
+ * such a one): q's cell is a needle about L^2 / dist long, whose volumes double
+ * precision cannot resolve, so below 2^-26 of the facet's size the boundary limit is
+ * taken instead.  Linear precision must hold at every distance, and the coordinates
+ * must approach the boundary ones. */
+static void test_sibson_near_hull(void)
+{
+    const int32_t E = 65535;
+    int32_t *xyz = malloc(3 * 400 * sizeof *xyz);
+    uint32_t ids[1024], ids0[1024];
+    double w[1024], w0[1024], maxlin[6] = { 0 }, maxdiff[6] = { 0 };
+    static const double rel[6] = { 1e-3, 1e-5, 1e-7, 1e-9, 1e-11, 1e-13 };
+    uint64_t s = 4242;
+    size_t n = 0, i, m, m0, nq = 0;
+    vt_delaunay3 *dt;
+    vt_sibson3 *sb = NULL;
+    int k, a;
+    for (i = 0; i < 8; i++, n++) {
+        xyz[3 * n] = (i & 1) ? E : 0, xyz[3 * n + 1] = (i & 2) ? E : 0;
+        xyz[3 * n + 2] = (i & 4) ? E : 0;
+    }
+    for (i = 0; i < 240; i++, n++) { /* 40 on the face x = 0, the rest inside */
+        for (a = 0; a < 3; a++)
+            xyz[3 * n + (size_t)a] = 1 + t_randint(&s, (uint64_t)E - 1);
+        if (i < 40)
+            xyz[3 * n] = 0;
+    }
+    dt = build(xyz, n);
+    CHECK(vt_sibson3_create(dt, NULL, &sb) == VT_OK, "create");
+    for (i = 0; i < 200; i++) {
+        double y = 1 + t_unif(&s) * (E - 2), z = 1 + t_unif(&s) * (E - 2);
+        if (vt_sibson3_coords(sb, 0, y, z, ids0, w0, 1024, &m0) != VT_OK) {
+            CHECK(0, "boundary query (0 %.17g %.17g)", y, z);
+            continue;
+        }
+        nq++;
+        for (k = 0; k < 6; k++) {
+            double q[3] = { rel[k] * E, y, z }, l[3] = { 0, 0, 0 }, su = 0;
+            size_t j;
+            int r = vt_sibson3_coords(sb, q[0], q[1], q[2], ids, w, 1024, &m);
+            CHECK(r == VT_OK, "near-facet query (%.17g %.17g %.17g): %d", q[0], q[1], q[2], r);
+            if (r != VT_OK)
+                continue;
+            for (j = 0; j < m; j++) {
+                int32_t p[3];
+                CHECK(w[j] >= 0, "negative weight");
+                vt_delaunay3_site(dt, ids[j], p);
+                su += w[j];
+                for (a = 0; a < 3; a++)
+                    l[a] += w[j] * p[a];
+            }
+            CHECK(fabs(su - 1) < 1e-12, "near-facet weights sum to 1 + %.3g", su - 1);
+            for (a = 0; a < 3; a++)
+                maxlin[k] = fmax(maxlin[k], fabs(l[a] - q[a]) / E);
+            maxdiff[k] = fmax(maxdiff[k], coord_diff(ids0, w0, m0, ids, w, m));
+        }
+    }
+    printf("# near a facet (%zu queries), linear precision / scale and distance to the "
+           "boundary coordinates at dist/E = 1e-3 .. 1e-13:",
+           nq);
+    for (k = 0; k < 6; k++)
+        printf(" %.2g/%.2g", maxlin[k], maxdiff[k]);
+    printf("\n");
+    for (k = 0; k < 6; k++) {
+        CHECK(maxlin[k] < 1e-7, "linear precision off by %.3g of the scale at dist/E = %g",
+              maxlin[k], rel[k]);
+        CHECK(k < 2 || maxdiff[k] < 2e-4,
+              "coordinates at dist/E = %g differ from the boundary "
+              "ones by %.3g",
+              rel[k], maxdiff[k]);
+    }
+    vt_sibson3_destroy(sb);
+    vt_delaunay3_destroy(dt);
+    free(xyz);
+}
+
 int main(void)
 {
     test_seed_example();
     test_cells();
     test_sibson();
     test_sibson_hull();
+    test_sibson_near_hull();
     return t_report("test_voronoi3");
 }
