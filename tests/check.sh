@@ -4,7 +4,8 @@
 #   2. clang Release build with -Werror, shared library (compile check + ctest);
 #   3. gcc Debug build with ASan + UBSan, full ctest;
 #   4. gcc Release build with every optional format off, full ctest;
-#   5. a short libFuzzer run of every fuzz target under ASan+UBSan (clang; fixed seeds);
+#   5. a short libFuzzer run of every fuzz target under ASan+UBSan (clang; fixed seeds
+#      and run counts);
 #   6. formatting check (clang-format, .editorconfig basics).
 # Builds 1-3 have every optional format on (VT_REQUIRE_ALL_FEATURES: a missing one
 # fails the configure step instead of turning it off).
@@ -43,8 +44,10 @@ ctest --test-dir build-minimal --output-on-failure -j"$jobs"
 
 echo "== fuzz (short)"
 # VT_SANITIZE adds -fno-sanitize-recover=all, so that UBSan findings stop the fuzzer.
-# A fixed seed and run count per target (about 30 s each here): the same exploration on
-# every machine, so that a CI verdict is reproducible.  Open-ended runs - random seeds,
+# A fixed seed and run count per target (about 30 s each here).  That bounds the work,
+# but libFuzzer's exploration still varies a little from run to run (two runs of the
+# same binary end with slightly different corpora), so a rare find can show up in one
+# CI run and not the next.  Open-ended runs - random seeds,
 # longer - stay out of CI: VT_FUZZ_SEED=random VT_FUZZ_RUNS=-1 VT_FUZZ_SECONDS=600 bash
 # tests/check.sh, or the targets directly (docs/TESTING.md).  Inputs of known, still
 # open defects are kept in tests/fuzz/known/ (not replayed).
