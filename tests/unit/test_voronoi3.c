@@ -809,11 +809,12 @@ static void test_sibson_hull(void)
     free(xyz);
 }
 
-/* Queries strictly inside the hull but very close to a facet (tests/fuzz/known had
- * such a one): q's cell is a needle about L^2 / dist long, whose volumes double
- * precision cannot resolve, so below 2^-26 of the facet's size the boundary limit is
- * taken instead.  Linear precision must hold at every distance, and the coordinates
- * must approach the boundary ones. */
+/* Queries strictly inside the hull but very close to a facet of the cube: q's cell is
+ * a needle about L^2 / dist long.  Here its volumes stay accurate, but next to a
+ * nearly flat tetrahedron they do not (the corpus's near-boundary-needle inputs, which
+ * the fuzz replay checks); there the boundary limit is taken when it reproduces q
+ * better.  Linear precision must hold at every distance, and the coordinates must
+ * approach the boundary ones. */
 static void test_sibson_near_hull(void)
 {
     const int32_t E = 65535;
