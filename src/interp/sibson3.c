@@ -629,16 +629,40 @@ static double lin_residual(const vt_sibson3 *s, struct vt3__q q, size_t n)
     return fmax(fabs(l[0] - q.x), fmax(fabs(l[1] - q.y), fabs(l[2] - q.z)));
 }
 
-/* q's own coordinates are in s->nn, s->wt [*n] (or failed with `st`), q is near hull
- * facet g of longest edge len: the limit on it instead, if it reproduces q better. */
-static int prefer_limit(vt_sibson3 *s, struct vt3__q q, uint32_t g, double len, int st, size_t *n)
+/* The hull triangles q is nearest to (below NEAR_FACET), nearest first. */
+#define NEAR_MAX 4
+struct near_facets {
+    uint32_t g[NEAR_MAX];
+    double d[NEAR_MAX], len[NEAR_MAX];
+    int n;
+};
+
+/* Keep hull triangle g at nearness d (its longest edge len) if it is among the
+ * NEAR_MAX nearest; ties keep the one found first. */
+static void near_add(struct near_facets *nf, uint32_t g, double d, double len)
+{
+    int i;
+    if (!(d < NEAR_FACET) || (nf->n == NEAR_MAX && !(d < nf->d[NEAR_MAX - 1])))
+        return;
+    i = nf->n < NEAR_MAX ? nf->n++ : NEAR_MAX - 1;
+    for (; i > 0 && d < nf->d[i - 1]; i--)
+        nf->g[i] = nf->g[i - 1], nf->d[i] = nf->d[i - 1], nf->len[i] = nf->len[i - 1];
+    nf->g[i] = g, nf->d[i] = d, nf->len[i] = len;
+}
+
+/* q's own coordinates are in s->nn, s->wt [*n] (or failed with `st`), q is near the
+ * hull facets nf: the limit on the nearest whose face holds q's projection instead, if
+ * it reproduces q better (near an edge of the polytope, the face on the other side of
+ * it may be the one). */
+static int prefer_limit(vt_sibson3 *s, struct vt3__q q, const struct near_facets *nf, int st,
+                        size_t *n)
 {
     double own = st == VT_OK ? lin_residual(s, q, *n) : INFINITY;
-    size_t m = *n, ml;
-    int r;
+    size_t m = *n, ml = 0;
+    int r = VT_E_CHECK, i;
     if (st != VT_OK && st != VT_E_CHECK)
         return st;
-    if (own <= LIN_TOL * len)
+    if (own <= LIN_TOL * nf->len[0])
         return VT_OK;
     if (st == VT_OK) { /* keep q's own result while the limit is tried */
         if ((r = vt__grow(&s->al, (void **)&s->nn2, &s->cap_nn2, m, sizeof *s->nn2)) != VT_OK ||
@@ -646,7 +670,8 @@ static int prefer_limit(vt_sibson3 *s, struct vt3__q q, uint32_t g, double len, 
             return r;
         memcpy(s->nn2, s->nn, m * sizeof *s->nn), memcpy(s->wt2, s->wt, m * sizeof *s->wt);
     }
-    r = on_hull(s, q, g, 0, &ml);
+    for (i = 0; i < nf->n && (r = on_hull(s, q, nf->g[i], 0, &ml)) == VT_E_CHECK; i++)
+        ;
     if (r == VT_OK && lin_residual(s, q, ml) < own) {
         *n = ml;
         return VT_OK;
@@ -686,11 +711,12 @@ static int compute(vt_sibson3 *s, struct vt3__q q, size_t *n)
     const struct vt_allocator *al = &s->al;
     uint32_t t, start;
     size_t nl = 0, nb = 0, nn = 0, i, seen = 1;
-    double org[3], qf[3], lo[3], hi[3], near = NEAR_FACET, flen = 0;
-    uint32_t facet = VT3__NONE; /* the hull triangle q is nearest to, below NEAR_FACET */
+    double org[3], qf[3], lo[3], hi[3];
+    struct near_facets nf;
     int r, k;
 
     *n = 0;
+    nf.n = 0;
     if (!dt->is3d)
         return VT_E_DEGENERATE;
     start = s->last;
@@ -738,10 +764,7 @@ static int compute(vt_sibson3 *s, struct vt3__q q, size_t *n)
                     {
                         double len, d = facet_nearness(dt->pts[v[0]], dt->pts[v[1]], dt->pts[v[2]],
                                                        q, &len);
-                        /* the nearest plane (ties: the first found; coplanar triangles
-                         * give the same limit, whichever on_hull starts from) */
-                        if (d < near)
-                            near = d, facet = u, flen = len;
+                        near_add(&nf, u, d, len); /* coplanar ones give the same limit */
                     }
                     st = 2;
                 } else {
@@ -824,7 +847,7 @@ static int compute(vt_sibson3 *s, struct vt3__q q, size_t *n)
                   s->pg[3 * i + 2] = p.z - org[2];
     }
     r = stolen_parts(s, s->pg, nn, n);
-    return facet == VT3__NONE ? r : prefer_limit(s, q, facet, flen, r, n);
+    return nf.n == 0 ? r : prefer_limit(s, q, &nf, r, n);
 }
 
 int vt_sibson3_coords(vt_sibson3 *s, double x, double y, double z, uint32_t *ids, double *w,
