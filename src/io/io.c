@@ -23,10 +23,16 @@
 int vt__io_fail(char *err, size_t cap, int code, const char *fmt, ...)
 {
     va_list ap;
+    size_t i;
     if (err && cap) {
         va_start(ap, fmt);
         vsnprintf(err, cap, fmt, ap);
         va_end(ap);
+        /* One line of text whatever a file put in it (channel names, header text, a
+         * path): control characters become '?' (UTF-8 bytes stay). */
+        for (i = 0; err[i]; i++)
+            if ((unsigned char)err[i] < 0x20 || err[i] == 0x7f)
+                err[i] = '?';
     }
     return code;
 }
