@@ -10,7 +10,7 @@
  *     switches, to see which of them move E2 towards the paper's Table 1.
  *
  *   paper_variants GRID.f32 W H TILES [clip|noclip] [l2|l2sum] [exact|paper]
- *                  [ties=older|ties=newer] [--seq]
+ *                  [ties=older|ties=newer] [global=tiles] [--seq]
  *
  * GRID.f32 is W x H little-endian float32 heights without NaN, row 0 north; sample
  * (row r, col c) lies at (c, -r), as in ../shared/data.  Default: clip l2 exact.
@@ -28,6 +28,9 @@
  *         the new tile's and its Voronoi neighbours' are refreshed (step (iv)).
  * ties=older / ties=newer: a sample equidistant from two sites belongs to the older /
  *         the newer one, instead of voroterra's rule (the smaller column, then row).
+ * global=tiles: the E2 column is the root of the unweighted mean of the tiles'
+ *         residuals (one reading of the paper's norm (2), whose formula is lost in the
+ *         seed's text) instead of the RMS over all samples (the issue's definition).
  * --seq:  print each inserted site as "site X Y Z".
  *
  * Values are never stale, whatever the update rule: a sample is re-evaluated whenever
@@ -217,7 +220,7 @@ static pt pos(int i)
 int main(int argc, char **argv)
 {
     static const int levels[] = { 100, 200, 300, 400, 500, 1000, 2000, 5000 };
-    int ntiles, sum_rule = 0, paper = 0, seq = 0, N, i, j, li = 0, a;
+    int ntiles, sum_rule = 0, paper = 0, seq = 0, tile_mean = 0, N, i, j, li = 0, a;
     float *g;
     double *val, *reach, *ssum, *key, mn = INFINITY, mx = -INFINITY, amp;
     int *own, *cnt;
@@ -226,18 +229,29 @@ int main(int argc, char **argv)
     if (argc < 5) {
         fprintf(stderr,
                 "usage: %s GRID.f32 W H TILES [clip|noclip] [l2|l2sum] "
-                "[exact|paper] [ties=older|ties=newer] [--seq]\n",
+                "[exact|paper] [ties=older|ties=newer] [global=tiles] [--seq]\n",
                 argv[0]);
         return 2;
     }
     W = atoi(argv[2]), H = atoi(argv[3]), ntiles = atoi(argv[4]), clipped = 1;
     for (a = 5; a < argc; a++) {
-        clipped = strcmp(argv[a], "noclip") ? clipped : 0;
-        sum_rule = strcmp(argv[a], "l2sum") ? sum_rule : 1;
-        paper = strcmp(argv[a], "paper") ? paper : 1;
-        seq = strcmp(argv[a], "--seq") ? seq : 1;
-        ties = strcmp(argv[a], "ties=older") ? ties : 1;
-        ties = strcmp(argv[a], "ties=newer") ? ties : 2;
+        const char *o = argv[a];
+        if (!strcmp(o, "clip") || !strcmp(o, "noclip"))
+            clipped = !strcmp(o, "clip");
+        else if (!strcmp(o, "l2") || !strcmp(o, "l2sum"))
+            sum_rule = !strcmp(o, "l2sum");
+        else if (!strcmp(o, "exact") || !strcmp(o, "paper"))
+            paper = !strcmp(o, "paper");
+        else if (!strcmp(o, "ties=older") || !strcmp(o, "ties=newer"))
+            ties = !strcmp(o, "ties=older") ? 1 : 2;
+        else if (!strcmp(o, "global=tiles"))
+            tile_mean = 1;
+        else if (!strcmp(o, "--seq"))
+            seq = 1;
+        else { /* a mistyped switch would silently measure the default variant */
+            fprintf(stderr, "paper_variants: unknown switch '%s'\n", o);
+            return 2;
+        }
     }
     if (W < 2 || H < 2 || ntiles < 4 || (double)W * H > 1e8) {
         fprintf(stderr, "paper_variants: need W, H >= 2 and TILES >= 4\n");
@@ -301,7 +315,14 @@ int main(int argc, char **argv)
             emax = fabs(e) > emax ? fabs(e) : emax;
         }
         if (li < 8 && nsites == levels[li]) {
-            printf("%d | %.4f | %.4f\n", nsites, 100 * emax / amp, 100 * sqrt(se / N) / amp);
+            double e2 = se / N;
+            if (tile_mean) { /* every tile holds its site, so cnt[j] >= 1 */
+                e2 = 0;
+                for (j = 0; j < nsites; j++)
+                    e2 += ssum[j] / cnt[j];
+                e2 /= nsites;
+            }
+            printf("%d | %.4f | %.4f\n", nsites, 100 * emax / amp, 100 * sqrt(e2) / amp);
             fflush(stdout);
             li++;
         }
