@@ -93,7 +93,28 @@ static void check_global_errors(const char *name, vt_hierarchy *h, double quant)
     free(ss), free(vals);
 }
 
-static uint32_t g_sx = 1, g_sy = 1; /* grid lattice scale of the next grid_case */
+static uint32_t g_sx = 1, g_sy = 1;  /* grid lattice scale of the next grid_case */
+static double g_ox, g_oy, g_terrace; /* the soak's field: shifted, cut into terraces */
+
+/* Whether a grid's valid samples are fewer than 3 or all on one line (exact). */
+static int degenerate(const float *z, uint32_t w, uint32_t hh)
+{
+    int64_t ax = 0, ay = 0, bx = 0, by = 0;
+    size_t k, n = 0;
+    for (k = 0; k < (size_t)w * hh; k++) {
+        int64_t x = (int64_t)(k % w), y = (int64_t)(k / w);
+        if (isnan(z[k]))
+            continue;
+        if (n == 0)
+            ax = x, ay = y;
+        else if (n == 1)
+            bx = x, by = y;
+        else if ((bx - ax) * (y - ay) != (by - ay) * (x - ax))
+            return 0;
+        n++;
+    }
+    return 1;
+}
 
 static void grid_case(const char *name, uint32_t w, uint32_t hh, double holes, int select,
                       int steps, uint64_t seed, double quant)
@@ -105,7 +126,9 @@ static void grid_case(const char *name, uint32_t w, uint32_t hh, double holes, i
     int r;
     for (k = 0; k < (size_t)w * hh; k++) {
         double x = (double)(k % w), y = (double)(k / w);
-        z[k] = (float)floor(terrain(x, y)); /* integer heights, like the real DEMs */
+        z[k] = (float)floor(terrain(x + g_ox, y + g_oy)); /* integer heights, like DEMs */
+        if (g_terrace > 0)                                /* flat terraces: ties of every kind */
+            z[k] = (float)(g_terrace * floor(z[k] / g_terrace));
         if (t_unif(&seed) < holes)
             z[k] = NAN;
     }
@@ -117,6 +140,13 @@ static void grid_case(const char *name, uint32_t w, uint32_t hh, double holes, i
      * evaluated at once, streamed digests) are checked at every step too */
     prm.threads = seed % 2 ? 3 : 2;
     r = vt_hierarchy_create_grid(z, w, hh, &prm, NULL, &h);
+    if (degenerate(z, w, hh)) { /* (the soak's tiny, holed grids) */
+        CHECK(r == VT_E_DEGENERATE, "%s: a degenerate grid gave %s", name, vt_strerror(r));
+        if (r == VT_OK)
+            vt_hierarchy_destroy(h);
+        free(z);
+        return;
+    }
     CHECK(r == VT_OK, "%s: create: %s", name, vt_strerror(r));
     if (r == VT_OK) {
         check_every_step(name, h, steps);
@@ -583,8 +613,41 @@ static void trim_keeps_results(void)
     free(z), free(xy), free(zp);
 }
 
+/* VT_SOAK=N: N more grid cases with random sizes, fields (shifted, terraced),
+ * no-data, rules, value steps, lattice scales and thread counts, each to the end
+ * with the full check at every step.  Not run by ctest (minutes per hundred cases);
+ * a long run by hand looks for what the fixed cases miss.  Case i is reproducible:
+ * VT_SOAK_FROM=i starts there. */
+static void soak(unsigned n, unsigned from)
+{
+    static const double holes[] = { 0, 0, 0.1, 0.5, 0.9 }, quants[] = { 0, 0, 0.7, 5 };
+    static const int rules[] = { VT_SELECT_L2, VT_SELECT_LINF, VT_SELECT_L2SUM };
+    unsigned i;
+    for (i = from; i < from + n; i++) {
+        uint64_t seed = 0x50a4000 + i;
+        uint32_t w = 2 + (uint32_t)t_randint(&seed, 60), hh = 2 + (uint32_t)t_randint(&seed, 45);
+        double ho = holes[t_randint(&seed, 5)], q = quants[t_randint(&seed, 4)];
+        int rule = rules[t_randint(&seed, 3)];
+        char name[160];
+        g_ox = t_randint(&seed, 1000), g_oy = t_randint(&seed, 1000);
+        g_terrace = t_randint(&seed, 3) ? 0 : 1 + t_randint(&seed, 60);
+        g_sx = t_randint(&seed, 2) ? 1 : 1 + (uint32_t)t_randint(&seed, 9);
+        g_sy = t_randint(&seed, 2) ? g_sx : 1 + (uint32_t)t_randint(&seed, 9);
+        snprintf(name, sizeof name,
+                 "soak %u (%ux%u, no-data %.1f, rule %d, step %g, lattice %ux%u, terraces %g)", i,
+                 w, hh, ho, rule, q, g_sx, g_sy, g_terrace);
+        grid_case(name, w, hh, ho, rule, (int)(w * hh), seed, q);
+    }
+    g_sx = g_sy = 1, g_ox = g_oy = g_terrace = 0;
+}
+
 int main(void)
 {
+    if (getenv("VT_SOAK")) {
+        soak((unsigned)atoi(getenv("VT_SOAK")),
+             getenv("VT_SOAK_FROM") ? (unsigned)atoi(getenv("VT_SOAK_FROM")) : 0);
+        return t_report("test_hierarchy soak");
+    }
     bad_input();
     linear_exact_after_l0();
     grid_case("grid-l2", 40, 30, 0.0, VT_SELECT_L2, 400, 1, 0);
