@@ -641,11 +641,94 @@ static void soak(unsigned n, unsigned from)
     g_sx = g_sy = 1, g_ox = g_oy = g_terrace = 0;
 }
 
+/* Scattered soak case i: n distinct cells of a side x side lattice, each point at
+ * its cell's corner (cocircular lattice subsets) or jittered inside its cell, or a
+ * dense unit lattice with three points a million steps away; heights from the shifted,
+ * possibly terraced field, some no-data. */
+static void soak_points(unsigned i)
+{
+    static const int rules[] = { VT_SELECT_L2, VT_SELECT_LINF, VT_SELECT_L2SUM };
+    uint64_t seed = 0x50b5000 + i;
+    uint32_t side = 2 + (uint32_t)t_randint(&seed, 60), cells = side * side;
+    uint32_t n = 3 + (uint32_t)t_randint(&seed, (int32_t)(cells - 2));
+    int32_t spacing = 1 + t_randint(&seed, 4) * t_randint(&seed, 1000);
+    int mode = t_randint(&seed, 3), rule = rules[t_randint(&seed, 3)];
+    double nodata = t_randint(&seed, 2) ? 0 : 0.3 * t_unif(&seed);
+    double ox = t_randint(&seed, 1000), oy = t_randint(&seed, 1000);
+    double terrace = t_randint(&seed, 3) ? 0 : 1 + t_randint(&seed, 60);
+    uint32_t *cell = malloc(cells * sizeof *cell), k, valid = 0;
+    int32_t *xy = malloc(2 * (size_t)n * sizeof *xy);
+    double *z = malloc(n * sizeof *z);
+    struct vt_hierarchy_params prm;
+    vt_hierarchy *h = NULL;
+    size_t bad = 0;
+    char name[160];
+    int r, collinear = 1;
+    for (k = 0; k < cells; k++)
+        cell[k] = k;
+    for (k = 0; k < n; k++) { /* a random n-subset, in random order */
+        uint32_t j = k + (uint32_t)t_randint(&seed, (int32_t)(cells - k)), c;
+        c = cell[j], cell[j] = cell[k], cell[k] = c;
+        xy[2 * k] = (int32_t)(c % side) * spacing, xy[2 * k + 1] = (int32_t)(c / side) * spacing;
+        if (mode == 1 && spacing > 1)
+            xy[2 * k] += t_randint(&seed, spacing), xy[2 * k + 1] += t_randint(&seed, spacing);
+        if (mode == 2) { /* a dense unit lattice and three points far out: long thin tiles */
+            static const int32_t far[3][2] = { { 0, 0 }, { 2000007, 3 }, { 1000005, 2000000 } };
+            xy[2 * k] = k < 3 ? far[k][0] : 1000000 + (int32_t)(c % side);
+            xy[2 * k + 1] = k < 3 ? far[k][1] : 1000000 + (int32_t)(c / side);
+        }
+        z[k] =
+            floor(terrain(xy[2 * k] / (double)spacing + ox, xy[2 * k + 1] / (double)spacing + oy));
+        if (terrace > 0)
+            z[k] = terrace * floor(z[k] / terrace);
+        if (t_unif(&seed) < nodata)
+            z[k] = NAN;
+    }
+    { /* degenerate: fewer than 3 valid points, or all of them on one line */
+        int64_t ax = 0, ay = 0, bx = 0, by = 0;
+        for (k = 0; k < n; k++) {
+            if (isnan(z[k]))
+                continue;
+            if (valid == 0)
+                ax = xy[2 * k], ay = xy[2 * k + 1];
+            else if (valid == 1)
+                bx = xy[2 * k], by = xy[2 * k + 1];
+            else if ((bx - ax) * (xy[2 * k + 1] - ay) != (by - ay) * (xy[2 * k] - ax))
+                collinear = 0;
+            valid++;
+        }
+    }
+    snprintf(
+        name, sizeof name,
+        "soak points %u (%u of %ux%u, spacing %d, mode %d, rule %d, no-data %.2f, terraces %g)", i,
+        n, side, side, (int)spacing, mode, rule, nodata, terrace);
+    vt_hierarchy_params_default(&prm);
+    prm.select = rule;
+    prm.threads = 1 + i % 3;
+    r = vt_hierarchy_create_points(n, xy, z, &prm, NULL, &h, &bad);
+    if (collinear) {
+        CHECK(r == VT_E_DEGENERATE, "%s: a degenerate set gave %s", name, vt_strerror(r));
+    } else {
+        CHECK(r == VT_OK, "%s: create: %s", name, vt_strerror(r));
+    }
+    if (r == VT_OK) {
+        if (!collinear) {
+            check_every_step(name, h, (int)n);
+            check_global_errors(name, h, 0);
+        }
+        vt_hierarchy_destroy(h);
+    }
+    free(cell), free(xy), free(z);
+}
+
 int main(void)
 {
     if (getenv("VT_SOAK")) {
-        soak((unsigned)atoi(getenv("VT_SOAK")),
-             getenv("VT_SOAK_FROM") ? (unsigned)atoi(getenv("VT_SOAK_FROM")) : 0);
+        unsigned n = (unsigned)atoi(getenv("VT_SOAK")), i;
+        unsigned from = getenv("VT_SOAK_FROM") ? (unsigned)atoi(getenv("VT_SOAK_FROM")) : 0;
+        soak(n, from);
+        for (i = from; i < from + n; i++)
+            soak_points(i);
         return t_report("test_hierarchy soak");
     }
     bad_input();
