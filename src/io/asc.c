@@ -261,6 +261,15 @@ int vt_io_read_asc(const char *path, struct vt_grid *g, char *err, size_t errcap
                                "%s:%zu: expected a number (value %zu of %zu), got '%s'", path,
                                c.line, nvals + 1, n, tok);
         }
+        if (isfinite(v) && isinf((float)v)) { /* a real height a float cannot hold */
+            show_token(tok, sizeof tok, c.p, tl);
+            free(text);
+            vt_io_grid_free(g);
+            memset(g, 0, sizeof *g);
+            return vt__io_fail(err, errcap, VT_E_CORRUPT,
+                               "%s:%zu: value %zu of %zu, '%s', is beyond the float range (3.4e38)",
+                               path, c.line, nvals + 1, n, tok);
+        }
         c.p += tl;
         nvals++;
         vline = c.line;

@@ -161,6 +161,9 @@ static void test_malformed(void)
           "in.asc:7: expected a number (value 5 of 6), got 'x5'" },
         { "ncols 3\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\n1 2 3\n4 5,6 7\n",
           "in.asc:7: expected a number (value 5 of 6), got '5,6'" },
+        /* (a fuzz find: 1e40 became an infinite float sample) */
+        { "ncols 3\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\n1 2 3\n4 -1e40 6\n",
+          "in.asc:7: value 5 of 6, '-1e40', is beyond the float range (3.4e38)" },
         { "ncols 3\nnrows 2\nxllcorner 0\nyllcorner 0\n1 2 3 4 5 6\n",
           "in.asc:5: the header has no cellsize (or dx and dy)" },
         { "ncols 3\nxllcorner 0\nyllcorner 0\ncellsize 1\n1 2 3\n",
