@@ -10,6 +10,7 @@
 #include "voroterra/delaunay.h"
 #include "io/io_internal.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -73,13 +74,18 @@ static void show_token(char *buf, size_t cap, const char *p, size_t n)
     buf[k] = 0;
 }
 
-/* A number that fills the whole token; 0 on success. */
-static int parse_number(const char *p, size_t n, double *v)
+/* A number that fills the whole token; 0 on success.  A number beyond the double
+ * range (1e400) reads as an infinity like 'inf' text does: *big (may be NULL) tells
+ * the two apart. */
+static int parse_number(const char *p, size_t n, double *v, int *big)
 {
     char *end;
     if (n == 0)
         return -1;
+    errno = 0;
     *v = strtod(p, &end);
+    if (big)
+        *big = errno == ERANGE && isinf(*v);
     return end == p + n ? 0 : -1;
 }
 
@@ -146,7 +152,7 @@ int vt_io_read_asc(const char *path, struct vt_grid *g, char *err, size_t errcap
         while (*c.p == ' ' || *c.p == '\t')
             c.p++;
         vl = token_len(c.p);
-        if (parse_number(c.p, vl, &kv[k]) || !isfinite(kv[k])) {
+        if (parse_number(c.p, vl, &kv[k], NULL) || !isfinite(kv[k])) {
             show_token(tok, sizeof tok, c.p, vl);
             free(text);
             return vt__io_fail(err, errcap, VT_E_CORRUPT, "%s:%zu: %s needs a number, got '%s'",
@@ -242,6 +248,7 @@ int vt_io_read_asc(const char *path, struct vt_grid *g, char *err, size_t errcap
     for (i = 0; i < n; i++) {
         size_t tl;
         double v;
+        int big;
         skip_space(&c);
         if (!*c.p) {
             free(text);
@@ -252,7 +259,7 @@ int vt_io_read_asc(const char *path, struct vt_grid *g, char *err, size_t errcap
                                path, vline, nvals, w, h, n);
         }
         tl = token_len(c.p);
-        if (parse_number(c.p, tl, &v)) {
+        if (parse_number(c.p, tl, &v, &big)) {
             show_token(tok, sizeof tok, c.p, tl);
             free(text);
             vt_io_grid_free(g);
@@ -261,7 +268,7 @@ int vt_io_read_asc(const char *path, struct vt_grid *g, char *err, size_t errcap
                                "%s:%zu: expected a number (value %zu of %zu), got '%s'", path,
                                c.line, nvals + 1, n, tok);
         }
-        if (isfinite(v) && isinf((float)v)) { /* a real height a float cannot hold */
+        if ((isfinite(v) || big) && isinf((float)v)) { /* a number no float can hold */
             show_token(tok, sizeof tok, c.p, tl);
             free(text);
             vt_io_grid_free(g);

@@ -260,10 +260,16 @@ static int read_points(const char *path, struct vt_points *p, int ncol, char *er
         for (k = 0; k < ncol; k++) {
             while (*q == ' ' || *q == '\t' || *q == ',')
                 q++;
+            errno = 0;
             v[k] = strtod(q, &end);
             if (end == q) {
                 st = fail(err, errcap, VT_E_CORRUPT, "%s:%zu: expected %d numbers %s", path, line,
                           ncol, form[ncol - 3]);
+                goto fail;
+            }
+            if (errno == ERANGE && isinf(v[k])) { /* 1e400, not 'inf' text (no-data) */
+                st = fail(err, errcap, VT_E_CORRUPT, "%s:%zu: '%.*s' is beyond the double range",
+                          path, line, (int)(end - q < 40 ? end - q : 40), q);
                 goto fail;
             }
             q = end;

@@ -104,6 +104,13 @@ expect 1 'no size given \(--size WxH\) and no sidecar' -- compress "$tmp/nosidec
 expect 2 'bytes, but 61x50 float32 samples need' -- compress "$tmp/bare.f32" --size 61x50
 printf '1 2 3\n4 5\n' >"$tmp/bad.xyz"
 expect 2 "$tmp/bad.xyz:2: expected 3 numbers" -- compress "$tmp/bad.xyz"
+# a number beyond the double range is an error, 'inf' or 'nan' text a no-data height
+printf '0 0 1\n1 0 2\n0 1 3\n1 1 -1e400\n' >"$tmp/huge.xyz"
+expect 2 "$tmp/huge.xyz:4: '-1e400' is beyond the double range" -- compress "$tmp/huge.xyz"
+printf '0 0 1\n1 0 2\n0 1 3\n1 1 inf\n2 2 nan\n' >"$tmp/inf.xyz"
+expect 0 '3 samples \(2 no-data skipped\)' -- compress "$tmp/inf.xyz" -o "$tmp/inf.vtz"
+printf 'ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\n1 2\n3 1e400\n' >"$tmp/huge.asc"
+expect 2 "$tmp/huge.asc:7: value 4 of 4, '1e400', is beyond the float range" -- compress "$tmp/huge.asc"
 printf '0 0 1\n1 1 2\n2 2 3\n' >"$tmp/line.xyz"
 expect 2 'fewer than 3 non-collinear points \(3 distinct points\)' -- compress "$tmp/line.xyz"
 for i in $(seq 16); do printf '\000\000\300\177'; done >"$tmp/nan.f32" # 16 float32 NaN
