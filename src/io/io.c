@@ -130,14 +130,20 @@ static const char *json_value(const char *s, const char *key)
     return NULL;
 }
 
+/* A number field: 1 = read into *out, 0 = absent or null (*out untouched), -1 =
+ * present but not a finite number (*out untouched). */
 static int json_number(const char *s, const char *key, double *out)
 {
     const char *v = json_value(s, key);
     char *end;
-    if (!v)
+    double d;
+    if (!v || !strncmp(v, "null", 4))
         return 0;
-    *out = strtod(v, &end);
-    return end != v;
+    d = strtod(v, &end);
+    if (end == v || !isfinite(d))
+        return -1;
+    *out = d;
+    return 1;
 }
 
 static void json_string(const char *s, const char *key, char *out, size_t cap)
@@ -177,7 +183,7 @@ int vt_io_read_f32(const char *path, uint32_t w, uint32_t h, struct vt_grid *g, 
             free(jpath);
             return code;
         }
-        if (!json_number(json, "width", &dw) || !json_number(json, "height", &dh) ||
+        if (json_number(json, "width", &dw) < 1 || json_number(json, "height", &dh) < 1 ||
             !(dw >= 1 && dw <= 1e9 && dw == floor(dw)) ||
             !(dh >= 1 && dh <= 1e9 && dh == floor(dh))) {
             free(json);
@@ -186,10 +192,32 @@ int vt_io_read_f32(const char *path, uint32_t w, uint32_t h, struct vt_grid *g, 
             return st;
         }
         w = (uint32_t)dw, h = (uint32_t)dh;
-        json_number(json, "dx", &g->dx);
-        json_number(json, "dy", &g->dy);
-        json_number(json, "x0", &g->x0);
-        json_number(json, "y0", &g->y0);
+        /* the geometry, optional; present means valid: a spacing that is not positive,
+         * or a sample position beyond the double range, is no grid */
+        {
+            static const char *const keys[4] = { "dx", "dy", "x0", "y0" };
+            double *dst[4] = { &g->dx, &g->dy, &g->x0, &g->y0 };
+            const char *bad = NULL;
+            int k;
+            st = VT_OK;
+            for (k = 0; k < 4 && !bad; k++)
+                if (json_number(json, keys[k], dst[k]) < 0 || (k < 2 && !(*dst[k] > 0)))
+                    bad = keys[k];
+            if (bad)
+                st = fail(err, errcap, VT_E_CORRUPT, "%s: \"%s\" is not a %sfinite number", jpath,
+                          bad, bad[0] == 'd' ? "positive " : "");
+            else if (!(isfinite(g->x0 + (double)(w - 1) * g->dx) &&
+                       isfinite(g->y0 - (double)(h - 1) * g->dy)))
+                st = fail(err, errcap, VT_E_CORRUPT,
+                          "%s: the last sample's position (x0 + (width-1)*dx, y0 - "
+                          "(height-1)*dy) is beyond the double range",
+                          jpath);
+            if (bad || st != VT_OK) {
+                free(json);
+                free(jpath);
+                return st;
+            }
+        }
         json_string(json, "name", g->name, sizeof g->name);
         free(json);
         free(jpath);

@@ -143,6 +143,24 @@ absent() {
     for f in "$@"; do [ ! -e "$f" ] || fail "$f was written although the command failed"; done
     ! ls "$tmp"/*.tmp.* >/dev/null 2>&1 || fail "temporary file left: $(ls "$tmp"/*.tmp.*)"
 }
+# a sidecar's geometry, when given, must be valid (a spacing of 0 or a NaN origin
+# would only fail deep inside the encoder, or give a stream no reader accepts)
+head -c 48 /dev/zero >"$tmp/side.f32"
+for bad in '"dx": 0' '"dy": -2' '"dx": 1e400' '"x0": nan' '"y0": true' '"dy": "abc"'; do
+    key=$(echo "$bad" | cut -d'"' -f2)
+    printf '{"width": 4, "height": 3, %s}\n' "$bad" >"$tmp/side.json"
+    expect 2 "side.json: \"$key\" is not a (positive )?finite number" -- compress "$tmp/side.f32" -o "$tmp/side.vtz"
+done
+printf '{"width": 4, "height": 3, "x0": 1e308, "dx": 1e308}\n' >"$tmp/side.json"
+expect 2 "side.json: the last sample's position .* is beyond the double range" -- compress "$tmp/side.f32" -o "$tmp/side.vtz"
+absent "$tmp/side.vtz"
+printf '{"width": 4, "height": 3, "dx": 0.5, "dy": 2, "x0": -7, "y0": 3, "name": null}\n' >"$tmp/side.json"
+expect 0 'tiles' -- compress "$tmp/side.f32" -o "$tmp/side.vtz" --quiet
+expect 0 'spacing +dx 0.5, dy 2 ' -- info "$tmp/side.vtz"
+printf '{"width": 4, "height": 3, "x0": null, "dx": null}\n' >"$tmp/side.json" # null = absent
+expect 0 'tiles' -- compress "$tmp/side.f32" -o "$tmp/side.vtz" --quiet
+expect 0 'origin +x0 0, y0 0 ' -- info "$tmp/side.vtz"
+expect 0 'spacing +dx 1, dy 1 ' -- info "$tmp/side.vtz"
 for c in decode info report; do
     expect 0 "usage: voroterra $c" -- "$c" --help
     expect 1 "voroterra $c: unknown option '--bogus'" -- "$c" "$tmp/cal.vtz" --bogus
