@@ -44,7 +44,8 @@ ctest --test-dir build-minimal --output-on-failure -j"$jobs"
 
 echo "== fuzz (short)"
 # VT_SANITIZE adds -fno-sanitize-recover=all, so that UBSan findings stop the fuzzer.
-# A fixed seed and run count per target (about 30 s each here).  That bounds the work,
+# A fixed seed and run count per target (about 30 s each here; the two readers'
+# targets, which run thousands of inputs a second, about 10 s).  That bounds the work,
 # but libFuzzer's exploration still varies a little from run to run (two runs of the
 # same binary end with slightly different corpora), so a rare find can show up in one
 # CI run and not the next.  Open-ended runs - random seeds,
@@ -54,8 +55,10 @@ echo "== fuzz (short)"
 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
     -DCMAKE_CXX_COMPILER=clang++ -DVT_BUILD_FUZZ=ON -DVT_SANITIZE=ON -DVT_BUILD_BENCH=OFF \
     -DVT_BUILD_TESTS=ON
-cmake --build build-fuzz -j"$jobs" --target fuzz_mesh_build fuzz_decoder fuzz_mesh3
-for spec in fuzz_mesh_build:1:12000 fuzz_decoder:2:40000 fuzz_mesh3:3:1200; do
+cmake --build build-fuzz -j"$jobs" --target fuzz_mesh_build fuzz_decoder fuzz_mesh3 fuzz_raster \
+    fuzz_text
+for spec in fuzz_mesh_build:1:12000 fuzz_decoder:2:40000 fuzz_mesh3:3:1200 fuzz_raster:4:40000 \
+    fuzz_text:5:40000; do
     IFS=: read -r t seed runs <<<"$spec"
     [ "${VT_FUZZ_SEED:-}" = random ] && seed=0 # libFuzzer: 0 = a random seed
     runs="${VT_FUZZ_RUNS:-$runs}"

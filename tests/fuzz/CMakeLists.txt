@@ -19,3 +19,4 @@ vt_fuzz_target(fuzz_mesh_build)
 vt_fuzz_target(fuzz_decoder)
 vt_fuzz_target(fuzz_raster) # .exr and .asc readers (voroterra/io.h)
 vt_fuzz_target(fuzz_mesh3) # the 3-D core: tetrahedralisation, cells, Sibson
+vt_fuzz_target(fuzz_text) # .xyz / .xyzv text, lattice quantisation, .f32 with sidecar or size
