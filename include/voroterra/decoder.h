@@ -89,12 +89,14 @@ VT_API const vt_delaunay *vt_decoder_triangulation(const vt_decoder *d);
  *  - eval_raster: a w x h raster spanning the same extent (grids: the grid's corners;
  *    scattered: the lattice bounding box), row 0 = north; points outside the sites'
  *    hull get NaN (counted in *noutside, may be NULL);
- *  - eval_points: at xy[2n] in input coordinates; outside points NaN, counted.  A
+ *  - eval_points: at xy[2n] in input coordinates; outside points NaN, counted (also
+ *    those too far out for the lattice's coordinate range).  A
  *    point within 10^-6 lattice steps of a lattice point is evaluated at it (that is
  *    where the encoder measured a sample given in decimal coordinates).
  * @return VT_OK, VT_E_NOT_FOUND (no level decoded), VT_E_INVALID (eval_samples on a
  *         scattered stream, sizes), VT_E_CORRUPT (a level failed half way: the state is
- *         no level's), VT_E_NOMEM, VT_E_NONFINITE / VT_E_RANGE (a point).
+ *         no level's), VT_E_NOMEM, VT_E_NONFINITE (a point with a NaN or infinite
+ *         coordinate).
  */
 VT_API int vt_decoder_eval_samples(vt_decoder *d, double *out);
 VT_API int vt_decoder_eval_raster(vt_decoder *d, uint32_t w, uint32_t h, double *out,

@@ -313,7 +313,8 @@ int vt_cmd_compress(int argc, char **argv)
             if (!v || !((quant = strtod(v, &end)) > 0) || (*end && strcmp(end, "%")) ||
                 !(quant < 1e290))
                 return vt_cli_fail(VT_EXIT_USAGE, cmd,
-                                   "--quant needs a positive step, e.g. 0.5 or 0.05%%");
+                                   "--quant needs a positive step below 1e290, e.g. 0.5 or "
+                                   "0.05%%");
             quant_pct = *end == '%';
             a++;
         } else if (!strcmp(o, "--threads")) {

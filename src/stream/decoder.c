@@ -517,7 +517,10 @@ int vt_decoder_eval_points(vt_decoder *d, size_t n, const double *xy, double *ou
             ly = nearbyint(ly);
         lx *= d->L.sx, ly *= d->L.sy; /* grids: columns and rows to lattice points */
         r = vt_sibson_value(d->L.sb, d->L.vals, 1, lx, ly, &out[i]);
-        if (r == VT_E_OUTSIDE) {
+        /* a finite point beyond the lattice's range (over 2^40 steps out, or so far
+         * that the steps overflow) is far outside the sites, which lie on [0, 2^30) */
+        if (r == VT_E_OUTSIDE || ((r == VT_E_RANGE || r == VT_E_NONFINITE) && isfinite(xy[2 * i]) &&
+                                  isfinite(xy[2 * i + 1]))) {
             out[i] = NAN;
             nout++;
         } else if (r != VT_OK) {

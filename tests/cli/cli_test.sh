@@ -332,6 +332,10 @@ cmp -s <(sort "$tmp/pts_cs.xyz") <(sort "$tmp/pa_s.xyz") || fail "scattered deco
 printf '50 40 1\n1000 1000 1\n' >"$tmp/far.xyz"
 expect 0 'note: .*far.xyz: 1 of 2 points lie outside' -- decode "$tmp/pts.vtz" --at "$tmp/far.xyz" -o "$tmp/far_out.xyz"
 grep -q '^1000 1000 nan$' "$tmp/far_out.xyz" || fail "decode --at: outside point not nan"
+# points beyond the lattice's range are outside too, not a failure of the whole run
+printf '50 40 1\n1e300 0 1\n-1e308 1e308 1\n' >"$tmp/farther.xyz"
+expect 0 'note: .*farther.xyz: 2 of 3 points lie outside' -- decode "$tmp/pts.vtz" --at "$tmp/farther.xyz" -o "$tmp/farther_out.xyz"
+[ "$(grep -c ' nan$' "$tmp/farther_out.xyz")" -eq 2 ] || fail "decode --at: far points not nan"
 expect 0 'tiles' -- decode "$tmp/pts.vtz" --grid 40x30 -o "$tmp/pg.f32"
 [ "$(wc -c <"$tmp/pg.f32")" -eq 4800 ] && grep -q '"kind": "points"' "$tmp/pg.json" || fail "scattered --grid .f32"
 expect 0 'skipped 2 point\(s\) with a non-finite z' -- report "$tmp/pts.vtz" --against "$tmp/ndpts.xyz" --report "$tmp/nd_r.md"
