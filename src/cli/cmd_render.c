@@ -178,7 +178,7 @@ static int parse_args(int argc, char **argv, struct opts *o, int *done)
             a++;
         } else if (!strcmp(s, "--zfactor")) {
             if (parse_double(v, 1e-12, 1e12, &o->zf) || !(o->zf > 0))
-                return vt_cli_fail(VT_EXIT_USAGE, cmd, "--zfactor needs a positive number");
+                return vt_cli_fail(VT_EXIT_USAGE, cmd, "--zfactor needs a number in [1e-12, 1e12]");
             o->have_zf = 1;
             a++;
         } else if (!strcmp(s, "--azimuth")) {

@@ -138,7 +138,7 @@ expect 1 'render: --level needs a stream' -- render "$tmp/cal.f32" --level 0 -o 
 expect 1 'render: --tiles needs a stream' -- render "$tmp/cal.f32" --tiles -o "$e/x.png"
 expect 1 'render: --channel applies to an .exr original' -- render "$tmp/cal.vtz" --channel Z -o "$e/x.png"
 expect 1 'render: .*pts.xyz: scattered points have no raster' -- render "$tmp/pts.xyz" -o "$e/x.png"
-expect 1 'render: --zfactor needs a positive number' -- render "$tmp/cal.vtz" --zfactor 0 -o "$e/x.png"
+expect 1 'render: --zfactor needs a number in \[1e-12, 1e12\]' -- render "$tmp/cal.vtz" --zfactor 0 -o "$e/x.png"
 expect 1 'render: --nodata needs' -- render "$tmp/cal.vtz" --nodata blue -o "$e/x.png"
 expect 1 'render: --altitude needs' -- render "$tmp/cal.vtz" --altitude 91 -o "$e/x.png"
 expect 1 'render: --size needs' -- render "$tmp/cal.vtz" --size 0x5 -o "$e/x.png"
