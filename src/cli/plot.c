@@ -258,10 +258,16 @@ struct axis {
     size_t nt;
 };
 
+/* The canvas position of axis unit u.  Halved first: a range from -1e308 to 1e308 has a
+ * width beyond the double range (halving is exact above the subnormals). */
+static double unit_pos(const struct axis *a, double u)
+{
+    return a->pix0 + (u / 2 - a->a0 / 2) / (a->a1 / 2 - a->a0 / 2) * (a->pix1 - a->pix0);
+}
+
 static double axis_pos(const struct axis *a, double v)
 {
-    double u = a->log ? log10(v) : v;
-    return a->pix0 + (u - a->a0) / (a->a1 - a->a0) * (a->pix1 - a->pix0);
+    return unit_pos(a, a->log ? log10(v) : v);
 }
 
 /* 10^k, correctly rounded. */
@@ -325,9 +331,15 @@ static void lin_axis(struct axis *a, double lo, double hi)
 {
     double span, raw, mag, step, t0, t1, k, big;
     int dec;
-    if (!(hi > lo)) {
-        double e = lo != 0 ? fabs(lo) * 0.1 : 1.0;
-        lo -= e, hi += e;
+    if (!(hi > lo)) { /* one value: 10 % of it either side (not beyond the double range) */
+        double v = lo, e = v != 0 ? fabs(v) * 0.1 : 1.0;
+        lo = v - e, hi = v + e;
+        lo = isfinite(lo) ? lo : v;
+        hi = isfinite(hi) ? hi : v;
+    }
+    if (hi - lo < 1e-290) { /* (subnormal spans: a fifth of them would underflow) */
+        double mid = lo / 2 + hi / 2;
+        lo = mid - 1e-290, hi = mid + 1e-290;
     }
     span = hi - lo;
     if (!isfinite(span)) /* from beyond -DBL_MAX/2 to beyond DBL_MAX/2 */
@@ -339,6 +351,12 @@ static void lin_axis(struct axis *a, double lo, double hi)
     if (t1 <= t0)
         t1 = t0 + 1;
     a->log = 0, a->a0 = t0 * step, a->a1 = t1 * step, a->nt = 0;
+    /* a rounded end beyond the double range: the axis ends at the data's own extreme
+     * (no tick there) */
+    if (!isfinite(a->a0))
+        a->a0 = lo, t0++;
+    if (!isfinite(a->a1))
+        a->a1 = hi, t1--;
     dec = step >= 1 ? 0 : (int)ceil(-log10(step) - 1e-9);
     big = fmax(fabs(a->a0), fabs(a->a1));
     for (k = t0; k <= t1 && a->nt < MAX_TICKS; k++) {
@@ -363,7 +381,7 @@ static void thin_labels(struct axis *a, int horizontal)
         double p;
         if (!a->t[i].label[0])
             continue;
-        p = a->pix0 + (a->t[i].u - a->a0) / (a->a1 - a->a0) * (a->pix1 - a->pix0);
+        p = unit_pos(a, a->t[i].u);
         if (!isnan(prev))
             gap = fmin(gap, fabs(p - prev));
         prev = p;
@@ -372,7 +390,8 @@ static void thin_labels(struct axis *a, int horizontal)
     }
     if (nlab < 2 || gap >= need)
         return;
-    every = (size_t)ceil(need / gap);
+    /* (labels at one position - gap 0 - keep only the first) */
+    every = gap > 0 && need / gap < (double)nlab ? (size_t)ceil(need / gap) : nlab;
     for (i = 0, seen = 0; i < a->nt; i++)
         if (a->t[i].label[0] && seen++ % every != 0)
             a->t[i].label[0] = 0;
@@ -471,34 +490,34 @@ static int layout(const struct vt_cli_chart *c, struct drawing *d, size_t *skipp
     /* grid (minor first, major over it), then the frame, ticks and labels */
     group(d, "axes", NULL);
     for (i = 0; i < ax->nt; i++) {
-        double x = crisp(ax->pix0 + (ax->t[i].u - ax->a0) / (ax->a1 - ax->a0) * (R - L));
+        double x = crisp(unit_pos(ax, ax->t[i].u));
         if (!ax->t[i].major)
             line(d, x, T, x, B, 1, C_GRID_MINOR, "grid");
     }
     for (i = 0; i < ay->nt; i++) {
-        double y = crisp(ay->pix0 + (ay->t[i].u - ay->a0) / (ay->a1 - ay->a0) * (T - B));
+        double y = crisp(unit_pos(ay, ay->t[i].u));
         if (!ay->t[i].major)
             line(d, L, y, R, y, 1, C_GRID_MINOR, "grid");
     }
     for (i = 0; i < ax->nt; i++) {
-        double x = crisp(ax->pix0 + (ax->t[i].u - ax->a0) / (ax->a1 - ax->a0) * (R - L));
+        double x = crisp(unit_pos(ax, ax->t[i].u));
         if (ax->t[i].major)
             line(d, x, T, x, B, 1, C_GRID, "grid");
     }
     for (i = 0; i < ay->nt; i++) {
-        double y = crisp(ay->pix0 + (ay->t[i].u - ay->a0) / (ay->a1 - ay->a0) * (T - B));
+        double y = crisp(unit_pos(ay, ay->t[i].u));
         if (ay->t[i].major)
             line(d, L, y, R, y, 1, C_GRID, "grid");
     }
     rect(d, L, T, R - L, B - T, 1, C_FRAME, "frame");
     for (i = 0; i < ax->nt; i++) {
-        double x = crisp(ax->pix0 + (ax->t[i].u - ax->a0) / (ax->a1 - ax->a0) * (R - L));
+        double x = crisp(unit_pos(ax, ax->t[i].u));
         line(d, x, B, x, B + (ax->t[i].major ? 6 : 3), 1, C_FRAME, "tick");
         if (ax->t[i].label[0])
             text(d, x, B + 10 + CAP_H, ax->t[i].label, A_MIDDLE, 0, 0, C_TEXT, "tick-label");
     }
     for (i = 0; i < ay->nt; i++) {
-        double y = crisp(ay->pix0 + (ay->t[i].u - ay->a0) / (ay->a1 - ay->a0) * (T - B));
+        double y = crisp(unit_pos(ay, ay->t[i].u));
         line(d, L - (ay->t[i].major ? 6 : 3), y, L, y, 1, C_FRAME, "tick");
         if (ay->t[i].label[0])
             text(d, L - 10, floor(y) + CAP_H / 2, ay->t[i].label, A_END, 0, 0, C_TEXT,

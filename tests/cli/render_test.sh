@@ -214,6 +214,17 @@ if "$bin" --version | grep -q ' png'; then
         --title 'E₂ vs bits per sample' --size 640x400 2>/dev/null
     cmp -s "$tmp/rd.png" "$tmp/rd6.png" || fail "plot png: bytes differ between runs"
 fi
+# values at the ends of the double range: finite drawings (a division by zero once)
+printf 'a,b\n1,1.7e308\n2,-1.7e308\n' >"$tmp/wide.csv"
+printf 'a,b\n1,1.7e308\n2,1.7e308\n' >"$tmp/flat_huge.csv"
+printf 'a,b\n-1.7e308,4.9e-324\n1.7e308,-4.9e-324\n' >"$tmp/tiny.csv"
+for c in wide flat_huge tiny; do
+    for lg in "" --logy; do
+        if [ "$c$lg" = tiny--logy ]; then continue; fi
+        expect 0 "$c.csv -> .*$c.svg: 1 series" -- plot "$tmp/$c.csv" $lg -o "$tmp/$c.svg"
+        ! grep -qi 'nan\|inf' "$tmp/$c.svg" || fail "plot $c $lg: non-finite coordinates in the SVG"
+    done
+done
 # errors
 printf 'a,b\n1,2\n3\n' >"$tmp/ragged.csv"
 printf 'a,b\n1,2\n3,x\n' >"$tmp/text.csv"
