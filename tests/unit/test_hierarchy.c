@@ -97,23 +97,33 @@ static uint32_t g_sx = 1, g_sy = 1;  /* grid lattice scale of the next grid_case
 static double g_ox, g_oy, g_terrace; /* the soak's field: shifted, cut into terraces */
 
 /* Whether a grid's valid samples are fewer than 3 or all on one line (exact). */
+/* Whether points (added one by one) are fewer than 3 or all on one line (exact). */
+struct line_test {
+    size_t n;
+    int64_t ax, ay, bx, by;
+    int off; /* a point off the line through the first two */
+};
+
+static void line_add(struct line_test *t, int64_t x, int64_t y)
+{
+    if (t->n == 0)
+        t->ax = x, t->ay = y;
+    else if (t->n == 1)
+        t->bx = x, t->by = y;
+    else if ((t->bx - t->ax) * (y - t->ay) != (t->by - t->ay) * (x - t->ax))
+        t->off = 1;
+    t->n++;
+}
+
+/* A grid's valid samples are degenerate (line_test). */
 static int degenerate(const float *z, uint32_t w, uint32_t hh)
 {
-    int64_t ax = 0, ay = 0, bx = 0, by = 0;
-    size_t k, n = 0;
-    for (k = 0; k < (size_t)w * hh; k++) {
-        int64_t x = (int64_t)(k % w), y = (int64_t)(k / w);
-        if (isnan(z[k]))
-            continue;
-        if (n == 0)
-            ax = x, ay = y;
-        else if (n == 1)
-            bx = x, by = y;
-        else if ((bx - ax) * (y - ay) != (by - ay) * (x - ax))
-            return 0;
-        n++;
-    }
-    return 1;
+    struct line_test t = { 0 };
+    size_t k;
+    for (k = 0; k < (size_t)w * hh; k++)
+        if (!isnan(z[k]))
+            line_add(&t, (int64_t)(k % w), (int64_t)(k / w));
+    return t.n < 3 || !t.off;
 }
 
 static void grid_case(const char *name, uint32_t w, uint32_t hh, double holes, int select,
@@ -656,14 +666,15 @@ static void soak_points(unsigned i)
     double nodata = t_randint(&seed, 2) ? 0 : 0.3 * t_unif(&seed);
     double ox = t_randint(&seed, 1000), oy = t_randint(&seed, 1000);
     double terrace = t_randint(&seed, 3) ? 0 : 1 + t_randint(&seed, 60);
-    uint32_t *cell = malloc(cells * sizeof *cell), k, valid = 0;
+    uint32_t *cell = malloc(cells * sizeof *cell), k;
     int32_t *xy = malloc(2 * (size_t)n * sizeof *xy);
     double *z = malloc(n * sizeof *z);
     struct vt_hierarchy_params prm;
     vt_hierarchy *h = NULL;
     size_t bad = 0;
     char name[160];
-    int r, collinear = 1;
+    struct line_test line = { 0 };
+    int r, collinear;
     for (k = 0; k < cells; k++)
         cell[k] = k;
     for (k = 0; k < n; k++) { /* a random n-subset, in random order */
@@ -684,20 +695,10 @@ static void soak_points(unsigned i)
         if (t_unif(&seed) < nodata)
             z[k] = NAN;
     }
-    { /* degenerate: fewer than 3 valid points, or all of them on one line */
-        int64_t ax = 0, ay = 0, bx = 0, by = 0;
-        for (k = 0; k < n; k++) {
-            if (isnan(z[k]))
-                continue;
-            if (valid == 0)
-                ax = xy[2 * k], ay = xy[2 * k + 1];
-            else if (valid == 1)
-                bx = xy[2 * k], by = xy[2 * k + 1];
-            else if ((bx - ax) * (xy[2 * k + 1] - ay) != (by - ay) * (xy[2 * k] - ax))
-                collinear = 0;
-            valid++;
-        }
-    }
+    for (k = 0; k < n; k++) /* degenerate: fewer than 3 valid points, or all on one line */
+        if (!isnan(z[k]))
+            line_add(&line, xy[2 * k], xy[2 * k + 1]);
+    collinear = line.n < 3 || !line.off;
     snprintf(
         name, sizeof name,
         "soak points %u (%u of %ux%u, spacing %d, mode %d, rule %d, no-data %.2f, terraces %g)", i,
